@@ -1,0 +1,50 @@
+#pragma once
+// Footprints: the horizontal cross-sections of the shapes the project models
+// (boxes turned about z and upright cylinders), with exact signed separation.
+// Units metres and radians, world frame z up.
+
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace hv {
+
+using Polygon2 = std::vector<Eigen::Vector2d>;
+
+/// A rectangle (centre, yaw, half extents along its own axes) or a disk.
+struct Footprint {
+  enum class Kind { kRectangle, kDisk };
+
+  static Footprint Rectangle(const Eigen::Vector2d& center, double yaw,
+                             const Eigen::Vector2d& half_extents);
+  static Footprint Disk(const Eigen::Vector2d& center, double radius);
+
+  Kind kind = Kind::kRectangle;
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  double yaw = 0.0;                                        ///< rectangles only
+  Eigen::Vector2d half_extents = Eigen::Vector2d::Zero();  ///< rectangles only
+  double radius = 0.0;                                     ///< disks only
+
+  /// Area in m^2.
+  double Area() const;
+  /// True when `p` lies inside or on the boundary (within `tolerance` metres).
+  bool Contains(const Eigen::Vector2d& p, double tolerance = 0.0) const;
+  /// Counter-clockwise outline; disks use `disk_segments` vertices.
+  Polygon2 Outline(int disk_segments = 32) const;
+};
+
+/// Signed separation of two footprints in metres: the gap between them when
+/// positive, minus the penetration depth (the shortest translation that
+/// separates them) when they overlap, 0 when they touch.
+/// Exact for disk-disk and disk-rectangle; for rectangle-rectangle the
+/// penetration depth is exact (separating axis) and a positive gap is the exact
+/// Euclidean distance between the two outlines.
+double SignedSeparation(const Footprint& a, const Footprint& b);
+
+/// Signed area of a polygon (positive when counter-clockwise), m^2.
+double SignedArea(const Polygon2& polygon);
+
+/// Even-odd point-in-polygon test for a simple polygon.
+bool PolygonContains(const Polygon2& polygon, const Eigen::Vector2d& p);
+
+}  // namespace hv

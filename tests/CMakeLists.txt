@@ -1,0 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# hv_test(<name> SOURCES ... LIBS ...): one gtest binary, its tests discovered
+# at test time (keeps builds cheap on 2 cores).
+function(hv_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    HV_SHARED_DIR="${HV_SHARED_DIR}"
+    HV_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    HV_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  hv_project_target(${name})
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST)
+endfunction()
+
+add_library(hv_test_support support/process.cc support/random_scene.cc)
+target_link_libraries(hv_test_support PUBLIC hv_scene)
+target_compile_definitions(hv_test_support PRIVATE HV_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+hv_project_target(hv_test_support)
+
+hv_test(core_test SOURCES unit/footprint_test.cc unit/json_cursor_test.cc LIBS hv_core)
+hv_test(scene_test SOURCES unit/scene_json_test.cc LIBS hv_scene hv_test_support)
+hv_test(model_test SOURCES unit/model_json_test.cc LIBS hv_model)
+hv_test(hvctl_test SOURCES hvctl_check_test.cc LIBS hv_test_support)
+add_dependencies(hvctl_test hvctl)

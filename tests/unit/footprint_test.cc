@@ -1,0 +1,132 @@
+// Property tests for planar footprints: separation is symmetric, invariant
+// under rigid motions, exact against interval arithmetic for axis-aligned
+// rectangles and against dense boundary sampling for turned ones.
+#include "solver/core/footprint.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <Eigen/Geometry>
+
+namespace hv {
+namespace {
+
+constexpr int kSamples = 2000;
+constexpr double kExactTolM = 1e-12;    // pure floating-point round-off
+constexpr double kSamplingTolM = 2e-4;  // boundary sampled every ~0.1 mm
+
+Footprint RandomFootprint(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> pos(-0.2, 0.2), size(0.005, 0.1), angle(-M_PI, M_PI);
+  if (rng() % 3 == 0) return Footprint::Disk({pos(rng), pos(rng)}, size(rng));
+  return Footprint::Rectangle({pos(rng), pos(rng)}, angle(rng), {size(rng), size(rng)});
+}
+
+Footprint Moved(const Footprint& f, double yaw, const Eigen::Vector2d& t) {
+  Footprint g = f;
+  const Eigen::Rotation2Dd r(yaw);
+  g.center = r * f.center + t;
+  g.yaw = f.yaw + yaw;
+  return g;
+}
+
+TEST(FootprintTest, SeparationIsSymmetric) {
+  std::mt19937_64 rng(1);
+  for (int i = 0; i < kSamples; ++i) {
+    const Footprint a = RandomFootprint(rng), b = RandomFootprint(rng);
+    EXPECT_NEAR(SignedSeparation(a, b), SignedSeparation(b, a), kExactTolM);
+  }
+}
+
+TEST(FootprintTest, SeparationIsInvariantUnderRigidMotion) {
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), shift(-1.0, 1.0);
+  for (int i = 0; i < kSamples; ++i) {
+    const Footprint a = RandomFootprint(rng), b = RandomFootprint(rng);
+    const double yaw = angle(rng);
+    const Eigen::Vector2d t(shift(rng), shift(rng));
+    EXPECT_NEAR(SignedSeparation(a, b), SignedSeparation(Moved(a, yaw, t), Moved(b, yaw, t)), 1e-9);
+  }
+}
+
+TEST(FootprintTest, AxisAlignedRectanglesMatchIntervalArithmetic) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> pos(-0.1, 0.1), half(0.01, 0.05);
+  for (int i = 0; i < kSamples; ++i) {
+    const Eigen::Vector2d ca(pos(rng), pos(rng)), cb(pos(rng), pos(rng));
+    const Eigen::Vector2d ha(half(rng), half(rng)), hb(half(rng), half(rng));
+    const Eigen::Vector2d gap = (ca - cb).cwiseAbs() - ha - hb;  // per axis
+    // Apart on both axes: corner to corner; else the largest per-axis value
+    // (a gap, or the smallest penetration when both overlap).
+    const double expected = (gap.x() > 0 && gap.y() > 0) ? gap.norm() : gap.maxCoeff();
+    // A rectangle turned by a quarter turn with swapped extents is the same set.
+    const Footprint a = Footprint::Rectangle(ca, 0.0, ha);
+    const Footprint b = Footprint::Rectangle(cb, M_PI / 2, {hb.y(), hb.x()});
+    EXPECT_NEAR(SignedSeparation(a, b), expected, 1e-12);
+  }
+}
+
+TEST(FootprintTest, SeparatedGapMatchesSampledBoundaryDistance) {
+  std::mt19937_64 rng(4);
+  int checked = 0;
+  for (int i = 0; i < 300; ++i) {
+    const Footprint a = RandomFootprint(rng), b = RandomFootprint(rng);
+    const double sep = SignedSeparation(a, b);
+    if (sep <= 0.0) continue;
+    const Polygon2 pa = a.Outline(720), pb = b.Outline(720);
+    // Dense samples along both outlines.
+    auto densify = [](const Polygon2& p) {
+      Polygon2 out;
+      for (std::size_t k = 0; k < p.size(); ++k) {
+        const auto& u = p[k];
+        const auto& v = p[(k + 1) % p.size()];
+        const int n = std::max(1, static_cast<int>((v - u).norm() / 1e-4));
+        for (int s = 0; s < n; ++s) out.push_back(u + (v - u) * (double(s) / n));
+      }
+      return out;
+    };
+    // Distance from dense samples of one outline to the other outline's edges.
+    double best = INFINITY;
+    for (const auto& p : densify(pa)) {
+      for (std::size_t k = 0; k < pb.size(); ++k) {
+        const Eigen::Vector2d u = pb[k], v = pb[(k + 1) % pb.size()];
+        const double t = std::clamp((p - u).dot(v - u) / (v - u).squaredNorm(), 0.0, 1.0);
+        best = std::min(best, (u + t * (v - u) - p).norm());
+      }
+    }
+    EXPECT_NEAR(sep, best, kSamplingTolM);
+    ++checked;
+  }
+  EXPECT_GT(checked, 50);
+}
+
+TEST(FootprintTest, FaceToFaceBlocksTouch) {
+  // The two-blocks scene: 60 mm cubes centred at x = -0.03 and x = 0.03.
+  const Footprint left = Footprint::Rectangle({-0.03, 0.0}, 0.0, {0.03, 0.03});
+  const Footprint right = Footprint::Rectangle({0.03, 0.0}, 0.0, {0.03, 0.03});
+  EXPECT_NEAR(SignedSeparation(left, right), 0.0, kExactTolM);
+}
+
+TEST(FootprintTest, ContainsAgreesWithOutline) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> pos(-0.3, 0.3);
+  for (int i = 0; i < 200; ++i) {
+    const Footprint f = RandomFootprint(rng);
+    if (f.kind != Footprint::Kind::kRectangle) continue;
+    const Polygon2 outline = f.Outline();
+    EXPECT_NEAR(SignedArea(outline), f.Area(), 1e-12);  // counter-clockwise
+    for (int k = 0; k < 50; ++k) {
+      const Eigen::Vector2d p(pos(rng), pos(rng));
+      EXPECT_EQ(f.Contains(p), PolygonContains(outline, p)) << p.transpose();
+    }
+  }
+}
+
+TEST(FootprintTest, RejectsDegenerateShapes) {
+  EXPECT_THROW(Footprint::Disk({0, 0}, 0.0), std::invalid_argument);
+  EXPECT_THROW(Footprint::Rectangle({0, 0}, 0.0, {0.1, -0.1}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hv
