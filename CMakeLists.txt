@@ -40,6 +40,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(CycloneDDS 0.10 REQUIRED)  # C API and idlc
 
 # hv_project_target(<target>): the warning policy for project code.
 function(hv_project_target target)
