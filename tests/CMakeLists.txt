@@ -26,3 +26,6 @@ hv_test(model_test SOURCES unit/model_json_test.cc LIBS hv_model hv_test_support
 hv_test(dds_model_test SOURCES dds_model_test.cc LIBS hv_dds hv_test_support)
 hv_test(hvctl_test SOURCES hvctl_check_test.cc LIBS hv_test_support)
 add_dependencies(hvctl_test hvctl)
+hv_test(range_sensor_test SOURCES unit/range_sensor_test.cc LIBS hv_device_io hv_test_support)
+hv_test(hvemu_test SOURCES hvemu_test.cc LIBS hv_device_io hv_test_support)
+add_dependencies(hvemu_test hvemu)

@@ -1,0 +1,43 @@
+#pragma once
+// The solids of a scene at their current poses: what the sensors see. The
+// physics (Simbody) will move them; the sensors only read this snapshot.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "devices/scene/scene.h"
+
+namespace hv::world {
+
+struct Solid {
+  std::string id;
+  scene::Shape shape;
+  /// Body frame: origin at the centre of the base, z up the object's axis.
+  Eigen::Isometry3d world_T_body = Eigen::Isometry3d::Identity();
+};
+
+/// The table and what stands on it.
+struct Snapshot {
+  Eigen::Vector2d floor_size{0.6, 0.6};
+  std::vector<Solid> solids;
+};
+
+/// Every object at its scene pose (base on its parent's top).
+Snapshot SnapshotAtRest(const scene::Scene& scene);
+
+struct RayHit {
+  double distance = 0.0;  ///< along the unit ray direction, m
+  int solid = -1;         ///< index into Snapshot::solids; -1 for the floor
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< world, outward
+};
+
+/// The nearest hit of the ray origin + s * direction (s > 0, direction unit)
+/// against the floor's top and every solid, solved analytically; nullopt when
+/// it hits nothing.
+std::optional<RayHit> CastRay(const Snapshot& world, const Eigen::Vector3d& origin,
+                              const Eigen::Vector3d& direction);
+
+}  // namespace hv::world
