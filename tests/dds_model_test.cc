@@ -2,6 +2,7 @@
 // publish/subscribe on a private loopback domain where a reader that joins
 // after the write still gets the latest version (TRANSIENT_LOCAL, KEEP_LAST 1).
 #include <chrono>
+#include <cstring>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -29,7 +30,9 @@ TEST(ModelCodecTest, InvalidSampleIsAFormatError) {
   model::Model m = RichModel();
   IdlModel msg;
   ToIdl(m, &msg);
-  msg.get()->arcs._buffer[0].kind = static_cast<hv_msg_ArcKind>(9);
+  // What a corrupt or hostile peer could send: an integer outside the enum.
+  const int32_t nine = 9;
+  std::memcpy(&msg.get()->arcs._buffer[0].kind, &nine, sizeof nine);
   try {
     FromIdl(msg.msg(), "sample");
     FAIL() << "expected FormatError";

@@ -26,6 +26,11 @@ double Shape::Volume() const {
   return type == Type::kBox ? box_size.prod() : M_PI * radius * radius * cylinder_height;
 }
 
+Footprint Shape::FootprintAt(const Eigen::Vector2d& center, double yaw) const {
+  if (type == Type::kCylinder) return Footprint::Disk(center, radius);
+  return Footprint::Rectangle(center, yaw, 0.5 * box_size.head<2>());
+}
+
 bool Shape::operator==(const Shape& o) const {
   if (type != o.type) return false;
   return type == Type::kBox ? box_size == o.box_size
@@ -105,9 +110,7 @@ double Scene::BaseHeight(std::size_t i) const {
 
 Footprint Scene::FootprintOf(std::size_t i) const {
   const SceneObject& o = objects.at(i);
-  const Eigen::Vector2d c(o.pose.x, o.pose.y);
-  if (o.shape.type == Shape::Type::kCylinder) return Footprint::Disk(c, o.shape.radius);
-  return Footprint::Rectangle(c, o.pose.yaw, 0.5 * o.shape.box_size.head<2>());
+  return o.shape.FootprintAt({o.pose.x, o.pose.y}, o.pose.yaw);
 }
 
 Scene DefaultScene() {

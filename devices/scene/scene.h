@@ -39,6 +39,8 @@ struct Shape {
   static Shape Cylinder(double radius, double height);
   double Height() const { return type == Type::kBox ? box_size.z() : cylinder_height; }
   double Volume() const;
+  /// The horizontal cross-section with its centre at `center`, turned by `yaw`.
+  Footprint FootprintAt(const Eigen::Vector2d& center, double yaw) const;
   bool operator==(const Shape& o) const;
 };
 

@@ -314,10 +314,7 @@ void ValidateScene(const Scene& s, const std::string& source) {
     }
     if (!o.markers.automatic) {
       // The top face in the object's own frame.
-      Scene local = s;
-      SceneObject& lo = local.objects[i];
-      lo.pose = {0.0, 0.0, 0.0};
-      const Footprint top = local.FootprintOf(i);
+      const Footprint top = o.shape.FootprintAt({0.0, 0.0}, 0.0);
       for (std::size_t m = 0; m < o.markers.points.size(); ++m) {
         const Eigen::Vector2d& q = o.markers.points[m];
         if (!q.allFinite()) fail(ObjectPath(i) + "/markers/" + std::to_string(m), "must be finite");

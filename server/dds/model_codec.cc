@@ -60,6 +60,16 @@ static_assert(hv_msg_CONSTRAINT_FIXED == static_cast<int>(ConstraintType::kFixed
 static_assert(hv_msg_NODE_OBJECT == static_cast<int>(model::NodeKind::kObject));
 static_assert(hv_msg_ARC_FREE == static_cast<int>(model::ArcKind::kFree));
 
+// The integer in an enum field of a received sample, read without loading
+// it as the enum type (a value outside the enum is undefined behaviour).
+template <typename Enum>
+int RawEnum(const Enum& e) {
+  static_assert(sizeof(Enum) == sizeof(int32_t));
+  int32_t raw = 0;
+  std::memcpy(&raw, &e, sizeof raw);
+  return raw;
+}
+
 }  // namespace
 
 IdlModel::IdlModel() { std::memset(&msg_, 0, sizeof msg_); }
@@ -139,7 +149,7 @@ model::Model FromIdl(const hv_msg_Model& msg, const std::string& source) {
   m.complete = msg.complete;
   for (uint32_t i = 0; i < msg.nodes._length; ++i) {
     const hv_msg_Node& o = msg.nodes._buffer[i];
-    check_enum(o.kind, hv_msg_NODE_OBJECT, "/nodes/" + std::to_string(i) + "/kind");
+    check_enum(RawEnum(o.kind), hv_msg_NODE_OBJECT, "/nodes/" + std::to_string(i) + "/kind");
     model::Node n;
     n.id = Str(o.id);
     n.kind = static_cast<model::NodeKind>(o.kind);
@@ -159,8 +169,8 @@ model::Model FromIdl(const hv_msg_Model& msg, const std::string& source) {
   }
   for (uint32_t i = 0; i < msg.arcs._length; ++i) {
     const hv_msg_Arc& o = msg.arcs._buffer[i];
-    check_enum(o.kind, hv_msg_ARC_FREE, "/arcs/" + std::to_string(i) + "/kind");
-    check_enum(o.constraint.type, hv_msg_CONSTRAINT_FIXED,
+    check_enum(RawEnum(o.kind), hv_msg_ARC_FREE, "/arcs/" + std::to_string(i) + "/kind");
+    check_enum(RawEnum(o.constraint.type), hv_msg_CONSTRAINT_FIXED,
                "/arcs/" + std::to_string(i) + "/constraint/type");
     model::Arc a;
     a.kind = static_cast<model::ArcKind>(o.kind);

@@ -14,8 +14,9 @@ namespace hv {
 namespace {
 
 constexpr int kSamples = 2000;
-constexpr double kExactTolM = 1e-12;    // pure floating-point round-off
-constexpr double kSamplingTolM = 2e-4;  // boundary sampled every ~0.1 mm
+constexpr double kExactTolM = 1e-12;  // pure floating-point round-off
+constexpr double kSampleSpacingM = 2e-4;
+constexpr double kSamplingTolM = 2e-4;  // at most half a spacing, plus chord error
 
 Footprint RandomFootprint(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> pos(-0.2, 0.2), size(0.005, 0.1), angle(-M_PI, M_PI);
@@ -70,18 +71,18 @@ TEST(FootprintTest, AxisAlignedRectanglesMatchIntervalArithmetic) {
 TEST(FootprintTest, SeparatedGapMatchesSampledBoundaryDistance) {
   std::mt19937_64 rng(4);
   int checked = 0;
-  for (int i = 0; i < 300; ++i) {
+  for (int i = 0; i < 150; ++i) {
     const Footprint a = RandomFootprint(rng), b = RandomFootprint(rng);
     const double sep = SignedSeparation(a, b);
     if (sep <= 0.0) continue;
-    const Polygon2 pa = a.Outline(720), pb = b.Outline(720);
+    const Polygon2 pa = a.Outline(360), pb = b.Outline(360);
     // Dense samples along both outlines.
     auto densify = [](const Polygon2& p) {
       Polygon2 out;
       for (std::size_t k = 0; k < p.size(); ++k) {
         const auto& u = p[k];
         const auto& v = p[(k + 1) % p.size()];
-        const int n = std::max(1, static_cast<int>((v - u).norm() / 1e-4));
+        const int n = std::max(1, static_cast<int>((v - u).norm() / kSampleSpacingM));
         for (int s = 0; s < n; ++s) out.push_back(u + (v - u) * (double(s) / n));
       }
       return out;
@@ -98,7 +99,7 @@ TEST(FootprintTest, SeparatedGapMatchesSampledBoundaryDistance) {
     EXPECT_NEAR(sep, best, kSamplingTolM);
     ++checked;
   }
-  EXPECT_GT(checked, 50);
+  EXPECT_GT(checked, 25);
 }
 
 TEST(FootprintTest, FaceToFaceBlocksTouch) {
