@@ -64,13 +64,14 @@ DeviceResult<RangeImage> EmulatedRangeSensor::Capture(const Eigen::Isometry3d& w
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double dropout = std::min(1.0, settings_.dropout + faults_.extra_dropout);
 
+  const world::RayCaster caster(world);
   const Eigen::Vector3d origin = world_T_sensor.translation();
   const Eigen::Matrix3d rot = world_T_sensor.linear();
   for (int v = 0; v < intrinsics_.height; ++v) {
     for (int u = 0; u < intrinsics_.width; ++u) {
       const Eigen::Vector3d ray = intrinsics_.RayThrough(u, v);  // z = 1
       const double ray_len = ray.norm();
-      const auto hit = world::CastRay(world, origin, rot * (ray / ray_len));
+      const auto hit = caster.Cast(origin, rot * (ray / ray_len));
       // Draw the noise for every pixel, hit or not, so that one pixel's
       // draws do not depend on what the others saw.
       const double n = settings_.noise_m > 0 ? noise(rng) : 0.0;

@@ -93,8 +93,14 @@ Snapshot SnapshotAtRest(const scene::Scene& s) {
   return w;
 }
 
-std::optional<RayHit> CastRay(const Snapshot& world, const Eigen::Vector3d& origin,
-                              const Eigen::Vector3d& direction) {
+RayCaster::RayCaster(const Snapshot& world) : world_(world) {
+  body_T_world_.reserve(world.solids.size());
+  for (const Solid& s : world.solids) body_T_world_.push_back(s.world_T_body.inverse());
+}
+
+std::optional<RayHit> RayCaster::Cast(const Eigen::Vector3d& origin,
+                                      const Eigen::Vector3d& direction) const {
+  const Snapshot& world = world_;
   std::optional<RayHit> best;
   // The floor's top, within its extent.
   if (std::abs(direction.z()) > 1e-15) {
@@ -107,9 +113,8 @@ std::optional<RayHit> CastRay(const Snapshot& world, const Eigen::Vector3d& orig
   }
   for (std::size_t i = 0; i < world.solids.size(); ++i) {
     const Solid& s = world.solids[i];
-    const Eigen::Isometry3d body_T_world = s.world_T_body.inverse();
-    const Eigen::Vector3d o = body_T_world * origin;
-    const Eigen::Vector3d d = body_T_world.linear() * direction;
+    const Eigen::Vector3d o = body_T_world_[i] * origin;
+    const Eigen::Vector3d d = body_T_world_[i].linear() * direction;
     const auto hit = s.shape.type == scene::Shape::Type::kBox
                          ? HitBox(o, d, s.shape.box_size)
                          : HitCylinder(o, d, s.shape.radius, s.shape.cylinder_height);

@@ -34,10 +34,20 @@ struct RayHit {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< world, outward
 };
 
-/// The nearest hit of the ray origin + s * direction (s > 0, direction unit)
-/// against the floor's top and every solid, solved analytically; nullopt when
-/// it hits nothing.
-std::optional<RayHit> CastRay(const Snapshot& world, const Eigen::Vector3d& origin,
-                              const Eigen::Vector3d& direction);
+/// Casts rays against one snapshot. The inverse pose of every solid is
+/// computed once here, not once per ray: a range image casts ~124k rays.
+class RayCaster {
+ public:
+  explicit RayCaster(const Snapshot& world);
+
+  /// The nearest hit of the ray origin + s * direction (s > 0, direction
+  /// unit) against the floor's top and every solid, solved analytically;
+  /// nullopt when it hits nothing.
+  std::optional<RayHit> Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const;
+
+ private:
+  const Snapshot& world_;
+  std::vector<Eigen::Isometry3d> body_T_world_;
+};
 
 }  // namespace hv::world

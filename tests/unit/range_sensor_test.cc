@@ -52,6 +52,7 @@ TEST(RayCastTest, HitsLieOnSurfacesAndNothingIsCrossedBefore) {
   int hits = 0;
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
     const world::Snapshot w = world::SnapshotAtRest(hv::testing::RandomScene(seed));
+    const world::RayCaster caster(w);
     for (int i = 0; i < 200; ++i) {
       const Eigen::Vector3d origin(u(rng) * 0.5, u(rng) * 0.5, 0.2 + std::abs(u(rng)) * 0.6);
       const Eigen::Vector3d target(u(rng) * 0.2, u(rng) * 0.2, std::abs(u(rng)) * 0.05);
@@ -59,7 +60,7 @@ TEST(RayCastTest, HitsLieOnSurfacesAndNothingIsCrossedBefore) {
       bool inside = false;
       for (const auto& s : w.solids) inside = inside || SignedDistance(s, origin) < 0;
       if (inside) continue;
-      const auto hit = world::CastRay(w, origin, dir);
+      const auto hit = caster.Cast(origin, dir);
       if (!hit) continue;
       ++hits;
       const Eigen::Vector3d p = origin + hit->distance * dir;
