@@ -29,3 +29,10 @@ add_dependencies(hvctl_test hvctl)
 hv_test(range_sensor_test SOURCES unit/range_sensor_test.cc LIBS hv_device_io hv_test_support)
 hv_test(hvemu_test SOURCES hvemu_test.cc LIBS hv_device_io hv_test_support)
 add_dependencies(hvemu_test hvemu)
+
+# Benchmarks: programs that print figures, never timed assertions.
+add_executable(hvbench bench/hvbench.cc)
+target_link_libraries(hvbench PRIVATE hv_physics hv_devices)
+target_compile_definitions(hvbench PRIVATE HV_SHARED_DIR="${HV_SHARED_DIR}")
+hv_project_target(hvbench)
+hv_test(physics_test SOURCES unit/physics_test.cc LIBS hv_physics hv_scene)

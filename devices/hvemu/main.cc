@@ -1,9 +1,11 @@
 // hvemu: the device emulators on their own (../shared/spec/commands.md).
 //   hvemu SCENE capture [--view top|front|rear|left|right] [--out DIR]
-// Writes the 16-bit range PNG (tenths of a millimetre, 0 = no return) and a
-// colour preview, and prints one JSON line with the sensor pose and
-// intrinsics. The camera frame and `push` come with the camera and
-// manipulator emulators.
+//   hvemu SCENE push OBJECT --point X,Y,Z --direction DX,DY [--distance M]
+// capture writes the 16-bit range PNG (tenths of a millimetre, 0 = no
+// return) and a colour preview, and prints one JSON line with the sensor pose
+// and intrinsics. push simulates the finger on the scene's Simbody model and
+// prints the true motion of every object, the peak force and whether the
+// force limit stopped the finger.
 
 #include <filesystem>
 #include <iostream>
@@ -13,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "devices/io/range_png.h"
+#include "devices/physics/tabletop_physics.h"
 #include "devices/range_sensor/range_sensor.h"
 #include "devices/scene/scene_json.h"
 #include "solver/core/format_error.h"
@@ -41,6 +44,22 @@ int main(int argc, char** argv) {
   capture->add_option("--view", view, "viewpoint")
       ->check(CLI::IsMember({"top", "front", "rear", "left", "right"}));
   capture->add_option("--out", out_dir, "output folder");
+  auto* push = app.add_subcommand("push", "push an object with the emulated finger");
+  std::string object;
+  std::vector<double> point, direction;
+  double distance = -1.0;
+  push->add_option("OBJECT", object, "the object pushed")->required();
+  push->add_option("--point", point, "finger start X,Y,Z (outside every object)")
+      ->required()
+      ->delimiter(',')
+      ->expected(3);
+  push->add_option("--direction", direction, "push direction DX,DY")
+      ->required()
+      ->delimiter(',')
+      ->expected(2);
+  push->add_option("--distance", distance,
+                   "finger travel after contact, m (default: the scene's push_distance_m)")
+      ->check(CLI::NonNegativeNumber);
   app.require_subcommand(1);
   try {
     app.parse(argc, argv);
@@ -57,6 +76,36 @@ int main(int argc, char** argv) {
   } catch (const hv::FormatError& e) {
     std::cerr << e.what() << "\n";
     return kExitInvalid;
+  }
+
+  if (push->parsed()) {
+    if (!scene.IndexOf(object)) {
+      std::cerr << "hvemu: push: \"" << object << "\" names no object of " << scene_file << "\n";
+      return kExitInvalid;
+    }
+    hv::physics::TabletopPhysics physics(scene);
+    hv::physics::PushCommand cmd;
+    cmd.start = {point[0], point[1], point[2]};
+    cmd.direction = {direction[0], direction[1]};
+    cmd.travel_after_contact_m =
+        distance >= 0 ? distance : scene.devices.manipulator.push_distance_m;
+    cmd.speed_m_s = scene.devices.manipulator.push_speed_m_s;
+    cmd.max_force_n = scene.devices.manipulator.max_force_n;
+    const auto r = physics.Push(cmd);
+    if (!r.ok()) {
+      std::cerr << "hvemu: " << r.error << "\n";
+      return kExitFailed;
+    }
+    nlohmann::ordered_json line;
+    line["objects"] = nlohmann::ordered_json::array();
+    for (const auto& m : r.value->motions)
+      line["objects"].push_back({{"id", m.id}, {"theta", m.theta}, {"t", {m.t.x(), m.t.y()}}});
+    line["peak_force_n"] = r.value->peak_force_n;
+    line["blocked"] = r.value->blocked;
+    line["travel_after_contact_m"] = r.value->travel_after_contact_m;
+    line["duration_s"] = r.value->duration_s;
+    std::cout << line.dump() << "\n";
+    return kExitOk;
   }
 
   const hv::world::Snapshot world = hv::world::SnapshotAtRest(scene);

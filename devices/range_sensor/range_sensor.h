@@ -13,6 +13,7 @@
 
 #include <Eigen/Geometry>
 
+#include "devices/device_result.h"
 #include "devices/scene/scene.h"
 #include "devices/world/solids.h"
 
@@ -46,15 +47,6 @@ struct RangeImage {
   Eigen::Vector3d WorldPoint(int u, int v) const;
   /// Fraction of pixels with a return.
   double ReturnFraction() const;
-};
-
-/// An expected failure of a device: a result with a reason, never a crash.
-template <typename T>
-struct DeviceResult {
-  std::optional<T> value;
-  std::string error;  ///< why there is no value
-  bool ok() const { return value.has_value(); }
-  static DeviceResult Fail(std::string why) { return {std::nullopt, std::move(why)}; }
 };
 
 class RangeSensor {

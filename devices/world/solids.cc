@@ -96,10 +96,30 @@ Snapshot SnapshotAtRest(const scene::Scene& s) {
 RayCaster::RayCaster(const Snapshot& world) : world_(world) {
   body_T_world_.reserve(world.solids.size());
   for (const Solid& s : world.solids) body_T_world_.push_back(s.world_T_body.inverse());
+  for (std::size_t i = 0; i < world.solids.size(); ++i) all_.push_back(static_cast<int>(i));
+}
+
+std::array<Eigen::Vector3d, 8> RayCaster::BoundingCorners(int i) const {
+  const Solid& s = world_.solids[i];
+  const bool box = s.shape.type == scene::Shape::Type::kBox;
+  const double hx = box ? s.shape.box_size.x() / 2 : s.shape.radius;
+  const double hy = box ? s.shape.box_size.y() / 2 : s.shape.radius;
+  const double h = s.shape.Height();
+  std::array<Eigen::Vector3d, 8> out;
+  for (int k = 0; k < 8; ++k) {
+    out[k] = s.world_T_body * Eigen::Vector3d(k & 1 ? hx : -hx, k & 2 ? hy : -hy, k & 4 ? h : 0.0);
+  }
+  return out;
 }
 
 std::optional<RayHit> RayCaster::Cast(const Eigen::Vector3d& origin,
                                       const Eigen::Vector3d& direction) const {
+  return CastAmong(origin, direction, all_.data(), static_cast<int>(all_.size()));
+}
+
+std::optional<RayHit> RayCaster::CastAmong(const Eigen::Vector3d& origin,
+                                           const Eigen::Vector3d& direction, const int* solids,
+                                           int count) const {
   const Snapshot& world = world_;
   std::optional<RayHit> best;
   // The floor's top, within its extent.
@@ -111,7 +131,8 @@ std::optional<RayHit> RayCaster::Cast(const Eigen::Vector3d& origin,
       best = RayHit{t, -1, Eigen::Vector3d(0, 0, origin.z() > 0 ? 1.0 : -1.0)};
     }
   }
-  for (std::size_t i = 0; i < world.solids.size(); ++i) {
+  for (int k = 0; k < count; ++k) {
+    const int i = solids[k];
     const Solid& s = world.solids[i];
     const Eigen::Vector3d o = body_T_world_[i] * origin;
     const Eigen::Vector3d d = body_T_world_[i].linear() * direction;
@@ -119,7 +140,7 @@ std::optional<RayHit> RayCaster::Cast(const Eigen::Vector3d& origin,
                          ? HitBox(o, d, s.shape.box_size)
                          : HitCylinder(o, d, s.shape.radius, s.shape.cylinder_height);
     if (hit && (!best || hit->distance < best->distance)) {
-      best = RayHit{hit->distance, static_cast<int>(i), s.world_T_body.linear() * hit->normal};
+      best = RayHit{hit->distance, i, s.world_T_body.linear() * hit->normal};
     }
   }
   return best;

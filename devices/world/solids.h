@@ -2,6 +2,7 @@
 // The solids of a scene at their current poses: what the sensors see. The
 // physics (Simbody) will move them; the sensors only read this snapshot.
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -44,10 +45,18 @@ class RayCaster {
   /// unit) against the floor's top and every solid, solved analytically;
   /// nullopt when it hits nothing.
   std::optional<RayHit> Cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const;
+  /// The same, testing only the floor and the solids listed (indices into
+  /// Snapshot::solids): for callers that have culled the rest.
+  std::optional<RayHit> CastAmong(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                  const int* solids, int count) const;
+
+  /// The eight corners of solid i's bounding box, world frame.
+  std::array<Eigen::Vector3d, 8> BoundingCorners(int i) const;
 
  private:
   const Snapshot& world_;
   std::vector<Eigen::Isometry3d> body_T_world_;
+  std::vector<int> all_;
 };
 
 }  // namespace hv::world
