@@ -32,7 +32,8 @@ add_dependencies(hvemu_test hvemu)
 
 # Benchmarks: programs that print figures, never timed assertions.
 add_executable(hvbench bench/hvbench.cc)
-target_link_libraries(hvbench PRIVATE hv_physics hv_devices)
+target_link_libraries(hvbench PRIVATE hv_physics hv_camera hv_devices)
 target_compile_definitions(hvbench PRIVATE HV_SHARED_DIR="${HV_SHARED_DIR}")
 hv_project_target(hvbench)
 hv_test(physics_test SOURCES unit/physics_test.cc LIBS hv_physics hv_scene)
+hv_test(camera_test SOURCES unit/camera_test.cc LIBS hv_camera hv_scene)

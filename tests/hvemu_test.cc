@@ -5,7 +5,7 @@
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
-#include "devices/io/range_png.h"
+#include "devices/io/images.h"
 #include "tests/support/process.h"
 
 namespace hv {

@@ -14,7 +14,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "devices/io/range_png.h"
+#include "devices/camera/camera.h"
+#include "devices/io/images.h"
 #include "devices/physics/tabletop_physics.h"
 #include "devices/range_sensor/range_sensor.h"
 #include "devices/scene/scene_json.h"
@@ -57,6 +58,9 @@ int main(int argc, char** argv) {
       ->required()
       ->delimiter(',')
       ->expected(2);
+  std::string frames_dir;
+  push->add_option("--frames", frames_dir,
+                   "write the camera frames seen during the push (every 0.1 s) into DIR");
   push->add_option("--distance", distance,
                    "finger travel after contact, m (default: the scene's push_distance_m)")
       ->check(CLI::NonNegativeNumber);
@@ -91,7 +95,26 @@ int main(int argc, char** argv) {
         distance >= 0 ? distance : scene.devices.manipulator.push_distance_m;
     cmd.speed_m_s = scene.devices.manipulator.push_speed_m_s;
     cmd.max_force_n = scene.devices.manipulator.max_force_n;
-    const auto r = physics.Push(cmd);
+    hv::devices::EmulatedCamera camera([&] { return physics.Snapshot(); }, scene.devices.camera,
+                                       scene.Seed());
+    int frame_index = 0;
+    std::string frame_error;
+    auto write_frame = [&](double t, const hv::world::Snapshot& w, const Eigen::Vector3d& finger) {
+      char name[32];
+      std::snprintf(name, sizeof name, "camera-%03d.png", frame_index++);
+      try {
+        hv::devices::WriteCameraPng(camera.Render(w, finger, t),
+                                    (std::filesystem::path(frames_dir) / name).string());
+      } catch (const std::exception& e) {
+        frame_error = e.what();
+      }
+    };
+    if (!frames_dir.empty()) std::filesystem::create_directories(frames_dir);
+    const auto r = frames_dir.empty() ? physics.Push(cmd) : physics.Push(cmd, 0.1, write_frame);
+    if (!frame_error.empty()) {
+      std::cerr << "hvemu: " << frame_error << "\n";
+      return kExitFailed;
+    }
     if (!r.ok()) {
       std::cerr << "hvemu: " << r.error << "\n";
       return kExitFailed;
@@ -126,6 +149,11 @@ int main(int argc, char** argv) {
         (std::filesystem::path(out_dir) / ("range-" + view + "-preview.png")).string();
     hv::devices::WriteRangePng(img, range);
     hv::devices::WriteRangePreview(img, preview);
+    hv::devices::EmulatedCamera camera([&] { return world; }, scene.devices.camera, scene.Seed());
+    const auto frame = camera.Capture();
+    if (!frame.ok()) throw std::runtime_error(frame.error);
+    const std::string camera_png = (std::filesystem::path(out_dir) / "camera.png").string();
+    hv::devices::WriteCameraPng(*frame.value, camera_png);
     const auto& k = img.intrinsics;
     nlohmann::ordered_json line;
     line["view"] = view;
@@ -136,6 +164,11 @@ int main(int argc, char** argv) {
                           {"fy", k.fy},       {"cx", k.cx},         {"cy", k.cy}};
     line["world_T_sensor"] = PoseJson(img.world_T_sensor);
     line["return_fraction"] = img.ReturnFraction();
+    const auto& ck = frame.value->intrinsics;
+    line["camera_frame"] = camera_png;
+    line["camera_intrinsics"] = {{"width", ck.width}, {"height", ck.height}, {"fx", ck.fx},
+                                 {"fy", ck.fy},       {"cx", ck.cx},         {"cy", ck.cy}};
+    line["world_T_camera"] = PoseJson(frame.value->world_T_camera);
     std::cout << line.dump() << "\n";
   } catch (const std::exception& e) {
     std::cerr << "hvemu: " << e.what() << "\n";

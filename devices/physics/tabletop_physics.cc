@@ -7,6 +7,7 @@
 #include <Simbody.h>
 #include <Eigen/Geometry>
 
+#include "devices/scene/markers.h"
 #include "solver/core/check.h"
 
 namespace hv::physics {
@@ -95,6 +96,7 @@ struct Body {
   double bounding_radius = 0.0;
   std::vector<Eigen::Vector2d> patches;  // body frame, equal shares of the weight
   std::vector<Eigen::Vector2d> outline;  // body frame, every kSideSampleSpacingM
+  std::vector<Eigen::Vector2d> marks;    // painted on the top, body frame
   st::MobilizedBody mobod;
 };
 
@@ -210,6 +212,7 @@ TabletopPhysics::Impl::Impl(const scene::Scene& s) : floor_size(s.floor.size) {
     b.height = o.shape.Height();
     b.mu = s.FrictionOf(i);
     b.mass = o.mass;
+    b.marks = scene::MarkPositions(s, i);
     b.carried_weight_n = kGravity * carried[i];
     const bool disk = o.shape.type == scene::Shape::Type::kCylinder;
     const Eigen::Vector2d half = disk ? Eigen::Vector2d(o.shape.radius, o.shape.radius)
@@ -442,7 +445,7 @@ world::Snapshot TabletopPhysics::Snapshot() const {
   w.floor_size = impl_->floor_size;
   impl_->system.realize(impl_->state, st::Stage::Position);
   for (const Body& b : impl_->bodies)
-    w.solids.push_back({b.id, b.shape, impl_->WorldTBody(impl_->state, b)});
+    w.solids.push_back({b.id, b.shape, impl_->WorldTBody(impl_->state, b), b.marks});
   return w;
 }
 

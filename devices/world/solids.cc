@@ -1,5 +1,7 @@
 #include "devices/world/solids.h"
 
+#include "devices/scene/markers.h"
+
 #include <cmath>
 #include <limits>
 
@@ -88,6 +90,7 @@ Snapshot SnapshotAtRest(const scene::Scene& s) {
     solid.shape = o.shape;
     solid.world_T_body = Eigen::Translation3d(o.pose.x, o.pose.y, s.BaseHeight(i)) *
                          Eigen::AngleAxisd(o.pose.yaw, Eigen::Vector3d::UnitZ());
+    solid.top_marks = scene::MarkPositions(s, i);
     w.solids.push_back(solid);
   }
   return w;

@@ -18,6 +18,8 @@ struct Solid {
   scene::Shape shape;
   /// Body frame: origin at the centre of the base, z up the object's axis.
   Eigen::Isometry3d world_T_body = Eigen::Isometry3d::Identity();
+  /// Mark centres painted on the top face, body frame (x, y; z = height).
+  std::vector<Eigen::Vector2d> top_marks;
 };
 
 /// The table and what stands on it.

@@ -1,7 +1,7 @@
 // hvbench: the project's benchmarks. Each prints name=value lines (units in
 // the name) and ends with its headline figure.
-//   hvbench capture [--quick]   one 512 x 242 range image of desk.json (goal < 5 ms)
-//   hvbench push [--quick]      push simulation speed against real time (goal >= 20)
+//   hvbench capture [--quick]   one 512 x 242 range image of desk.json (goal < 5 ms), and a camera
+//   frame hvbench push [--quick]      push simulation speed against real time (goal >= 20)
 // Later stages add carve, explore, rpc, fanout and sim.
 
 #include <algorithm>
@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "devices/camera/camera.h"
 #include "devices/physics/tabletop_physics.h"
 #include "devices/range_sensor/range_sensor.h"
 #include "devices/scene/scene_json.h"
@@ -47,6 +48,16 @@ int Capture(bool quick) {
       if (!r.ok()) return 1;
     }
   }
+  hv::devices::EmulatedCamera camera([&] { return world; }, scene.devices.camera, scene.Seed());
+  std::vector<double> cam_ms;
+  for (int i = 0; i < n; ++i) {
+    const auto t0 = Clock::now();
+    const auto f = camera.Capture();
+    cam_ms.push_back(1e3 * Seconds(t0, Clock::now()));
+    if (!f.ok()) return 1;
+  }
+  std::printf("camera_frame_pixels=%d\n", scene.devices.camera.width * scene.devices.camera.height);
+  std::printf("camera_frame_ms=%.3f\n", Percentile(cam_ms, 0.5));
   std::printf("capture_pixels=%d\n",
               scene.devices.range_sensor.width * scene.devices.range_sensor.height);
   std::printf("capture_samples=%zu\n", ms.size());

@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include "devices/io/range_png.h"
+#include "devices/io/images.h"
 #include "tests/support/random_scene.h"
 
 namespace hv::devices {

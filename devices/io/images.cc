@@ -1,4 +1,4 @@
-#include "devices/io/range_png.h"
+#include "devices/io/images.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -65,6 +65,20 @@ void ReadRangePng(const std::string& path, RangeImage* image) {
           static_cast<float>(m.at<uint16_t>(v, u) * EmulatedRangeSensor::kDepthQuantumM);
     }
   }
+}
+
+void WriteCameraPng(const CameraFrame& frame, const std::string& path) {
+  const cv::Mat m(frame.intrinsics.height, frame.intrinsics.width, CV_8UC1,
+                  const_cast<std::uint8_t*>(frame.grey.data()));
+  Write(path, m);
+}
+
+void ReadCameraPng(const std::string& path, CameraFrame* frame) {
+  const cv::Mat m = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (m.empty()) throw std::runtime_error(path + ": cannot read image");
+  frame->intrinsics.width = m.cols;
+  frame->intrinsics.height = m.rows;
+  frame->grey.assign(m.data, m.data + static_cast<std::size_t>(m.rows) * m.cols);
 }
 
 }  // namespace hv::devices

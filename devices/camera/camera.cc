@@ -1,0 +1,160 @@
+#include "devices/camera/camera.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+#include "devices/physics/tabletop_physics.h"
+#include "devices/scene/markers.h"
+
+namespace hv::devices {
+namespace {
+
+// Anti-aliasing by supersampling: polygons are filled on a grid 4 times finer
+// (vertices at 1/16 of a fine pixel), then averaged down, so every pixel's
+// grey is its true area coverage. (OpenCV's LINE_AA fill dilates shapes by
+// about half a pixel, which would make a 5 mm mark look 6 mm across.)
+constexpr int kSupersample = 4;
+constexpr int kShift = 4;
+constexpr double kSubPixel = 1 << kShift;
+constexpr int kBackgroundDn = 30, kTableDn = 120, kMarkDn = 20, kFingerDn = 60;
+
+// Objects have their own paint: a light grey from the object's place in the
+// scene, so that neighbours of equal height still differ; sides are darker.
+int TopDn(std::size_t i) { return 170 + static_cast<int>((i * 37) % 60); }
+int SideDn(std::size_t i) { return TopDn(i) - 45; }
+
+// Continuous image coordinates (pixel centres at u + 0.5) to OpenCV's fixed
+// point on the fine grid, whose pixel centres are at integers.
+cv::Point ToFixed(const Eigen::Vector2d& px) {
+  return {static_cast<int>(std::lround((px.x() * kSupersample - 0.5) * kSubPixel)),
+          static_cast<int>(std::lround((px.y() * kSupersample - 0.5) * kSubPixel))};
+}
+
+// Whether mark k of solid i is covered by the occlusion fault: a fixed
+// choice per seed, so the same marks stay hidden through a push.
+bool Occluded(std::int64_t seed, std::size_t solid, std::size_t mark, double fraction) {
+  if (fraction <= 0) return false;
+  std::seed_seq seq{static_cast<std::uint64_t>(seed), static_cast<std::uint64_t>(solid),
+                    static_cast<std::uint64_t>(mark)};
+  std::mt19937_64 rng(seq);
+  return std::uniform_real_distribution<double>(0, 1)(rng) < fraction;
+}
+
+}  // namespace
+
+Eigen::Vector2d CameraFrame::Project(const Eigen::Vector3d& p_world) const {
+  const Eigen::Vector3d p = world_T_camera.inverse() * p_world;
+  // Pixel (u, v) spans [u, u + 1): continuous coordinates put its centre at u + 0.5.
+  return {intrinsics.fx * p.x() / p.z() + intrinsics.cx,
+          intrinsics.fy * p.y() / p.z() + intrinsics.cy};
+}
+
+Eigen::Isometry3d EmulatedCamera::DefaultPose() { return LookAt({0, 0, 1.0}, {0, 0, 0}); }
+
+EmulatedCamera::EmulatedCamera(WorldProvider world, const scene::CameraSettings& settings,
+                               std::int64_t seed, Eigen::Isometry3d world_T_camera)
+    : world_(std::move(world)), settings_(settings), world_T_camera_(world_T_camera), seed_(seed) {
+  const double vfov =
+      2 * std::atan(std::tan(kHorizontalFovRad / 2) * settings.height / settings.width);
+  intrinsics_ =
+      PinholeIntrinsics::FromFieldOfView(settings.width, settings.height, kHorizontalFovRad, vfov);
+}
+
+DeviceResult<CameraFrame> EmulatedCamera::Capture(double t_s) {
+  if (faults_.time_out) {
+    ++frames_;
+    return DeviceResult<CameraFrame>::Fail("camera: no frame within the timeout");
+  }
+  return {Render(world_(), finger_ ? finger_() : std::nullopt, t_s), ""};
+}
+
+CameraFrame EmulatedCamera::Render(const world::Snapshot& world,
+                                   const std::optional<Eigen::Vector3d>& finger, double t_s) {
+  const std::uint64_t frame = frames_++;
+  CameraFrame out;
+  out.intrinsics = intrinsics_;
+  out.world_T_camera = world_T_camera_;
+  out.t_s = t_s;
+  const int w = intrinsics_.width, h = intrinsics_.height;
+  cv::Mat fine(h * kSupersample, w * kSupersample, CV_8UC1, cv::Scalar(kBackgroundDn));
+  auto project = [&](const Eigen::Vector3d& p) { return out.Project(p); };
+  auto fill = [&](const std::vector<Eigen::Vector3d>& poly, int dn) {
+    std::vector<cv::Point> pts;
+    for (const auto& p : poly) pts.push_back(ToFixed(project(p)));
+    cv::fillConvexPoly(fine, pts, cv::Scalar(dn), cv::LINE_8, kShift);
+  };
+
+  // The table.
+  const double fx = world.floor_size.x() / 2, fy = world.floor_size.y() / 2;
+  fill({{fx, fy, 0}, {-fx, fy, 0}, {-fx, -fy, 0}, {fx, -fy, 0}}, kTableDn);
+
+  // Objects from the lowest top up, so that what is higher covers what is lower.
+  std::vector<std::size_t> order(world.solids.size());
+  std::iota(order.begin(), order.end(), 0);
+  auto top_of = [&](std::size_t i) {
+    return world.solids[i].world_T_body.translation().z() + world.solids[i].shape.Height();
+  };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return top_of(a) < top_of(b); });
+  for (std::size_t i : order) {
+    const world::Solid& s = world.solids[i];
+    const Polygon2 outline = s.shape.FootprintAt({0, 0}, 0).Outline(72);
+    const double height = s.shape.Height();
+    // Sides: the hull of the base and top outlines as the camera sees them.
+    std::vector<cv::Point> hull_in, hull;
+    for (double z : {0.0, height}) {
+      for (const auto& q : outline)
+        hull_in.push_back(ToFixed(project(s.world_T_body * Eigen::Vector3d(q.x(), q.y(), z))));
+    }
+    cv::convexHull(hull_in, hull);
+    cv::fillConvexPoly(fine, hull, cv::Scalar(SideDn(i)), cv::LINE_8, kShift);
+    std::vector<Eigen::Vector3d> top;
+    for (const auto& q : outline)
+      top.push_back(s.world_T_body * Eigen::Vector3d(q.x(), q.y(), height));
+    fill(top, TopDn(i));
+    for (std::size_t k = 0; k < s.top_marks.size(); ++k) {
+      if (Occluded(seed_, i, k, faults_.occluded_mark_fraction)) continue;
+      // A 5 mm disk on the top, drawn as its perspective image.
+      std::vector<Eigen::Vector3d> disk;
+      for (int a = 0; a < 24; ++a) {
+        const double ang = 2 * M_PI * a / 24;
+        const Eigen::Vector2d q =
+            s.top_marks[k] +
+            0.5 * scene::kMarkDiameterM * Eigen::Vector2d(std::cos(ang), std::sin(ang));
+        disk.push_back(s.world_T_body * Eigen::Vector3d(q.x(), q.y(), height));
+      }
+      fill(disk, kMarkDn);
+    }
+  }
+  if (finger) {
+    // Seen from above, the finger covers its own disk.
+    std::vector<Eigen::Vector3d> disk;
+    for (int a = 0; a < 24; ++a) {
+      const double ang = 2 * M_PI * a / 24;
+      disk.push_back(*finger + physics::TabletopPhysics::kFingerRadiusM *
+                                   Eigen::Vector3d(std::cos(ang), std::sin(ang), 0));
+    }
+    fill(disk, kFingerDn);
+  }
+
+  cv::Mat f;
+  cv::resize(fine, f, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  f.convertTo(f, CV_32F);
+  cv::Mat img;
+  if (settings_.blur_px > 0) cv::GaussianBlur(f, f, cv::Size(0, 0), settings_.blur_px);
+  if (settings_.noise_dn > 0) {
+    cv::Mat noise(h, w, CV_32F);
+    cv::theRNG().state = static_cast<std::uint64_t>(seed_) * 0x9e3779b97f4a7c15ULL + frame + 1;
+    cv::randn(noise, 0.0, settings_.noise_dn);
+    f += noise;
+  }
+  f.convertTo(img, CV_8U);  // saturates to [0, 255]
+  out.grey.assign(img.data, img.data + static_cast<std::size_t>(w) * h);
+  return out;
+}
+
+}  // namespace hv::devices

@@ -1,0 +1,85 @@
+#pragma once
+// The camera interface (a CCD camera above the table, as in the paper's
+// section 5.3) and its emulator. Frames are 8-bit grey, row-major; OpenCV
+// stays inside the .cc.
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "devices/device_result.h"
+#include "devices/range_sensor/range_sensor.h"
+#include "devices/scene/scene.h"
+#include "devices/world/solids.h"
+
+namespace hv::devices {
+
+struct CameraFrame {
+  PinholeIntrinsics intrinsics;
+  Eigen::Isometry3d world_T_camera = Eigen::Isometry3d::Identity();  ///< optical frame
+  double t_s = 0.0;                ///< time of the frame (push time during a push)
+  std::vector<std::uint8_t> grey;  ///< width * height, row-major
+
+  std::uint8_t At(int u, int v) const {
+    return grey[static_cast<std::size_t>(v) * intrinsics.width + u];
+  }
+  /// Pixel coordinates (centre of pixel (u, v) at (u + 0.5, v + 0.5)) of a world point.
+  Eigen::Vector2d Project(const Eigen::Vector3d& p_world) const;
+};
+
+class Camera {
+ public:
+  virtual ~Camera() = default;
+  virtual PinholeIntrinsics intrinsics() const = 0;
+  virtual Eigen::Isometry3d pose() const = 0;
+  virtual DeviceResult<CameraFrame> Capture(double t_s = 0.0) = 0;
+};
+
+struct CameraFaults {
+  double occluded_mark_fraction =
+      0.0;  ///< this share of the marks is covered (the same ones every frame)
+  bool time_out = false;
+};
+
+/// Renders what a camera above the table sees: the table, each object's
+/// sides and top at its current pose (painter's order by height), the 5 mm
+/// marks (anti-aliased, sub-pixel), the finger when one is given; then a
+/// Gaussian blur of `blur_px` and grey-level noise of `noise_dn`, seeded.
+class EmulatedCamera final : public Camera {
+ public:
+  using WorldProvider = std::function<world::Snapshot()>;
+  /// Where the finger is, or nullopt when it is away.
+  using FingerProvider = std::function<std::optional<Eigen::Vector3d>()>;
+
+  EmulatedCamera(WorldProvider world, const scene::CameraSettings& settings, std::int64_t seed,
+                 Eigen::Isometry3d world_T_camera = DefaultPose());
+
+  PinholeIntrinsics intrinsics() const override { return intrinsics_; }
+  Eigen::Isometry3d pose() const override { return world_T_camera_; }
+  DeviceResult<CameraFrame> Capture(double t_s = 0.0) override;
+  /// Renders `world` (and the finger) directly: used for frames during a push.
+  CameraFrame Render(const world::Snapshot& world, const std::optional<Eigen::Vector3d>& finger,
+                     double t_s);
+
+  void set_faults(const CameraFaults& faults) { faults_ = faults; }
+  void set_finger(FingerProvider finger) { finger_ = std::move(finger); }
+
+  /// 1.0 m above the table centre, looking down, image up = world +x.
+  static Eigen::Isometry3d DefaultPose();
+  /// Horizontal field of view; pixels are square.
+  static constexpr double kHorizontalFovRad = 45.0 * M_PI / 180.0;
+
+ private:
+  WorldProvider world_;
+  FingerProvider finger_;
+  scene::CameraSettings settings_;
+  PinholeIntrinsics intrinsics_;
+  Eigen::Isometry3d world_T_camera_;
+  std::int64_t seed_;
+  std::uint64_t frames_ = 0;
+  CameraFaults faults_;
+};
+
+}  // namespace hv::devices
