@@ -4,6 +4,8 @@
 #   range_sensor/  the range-sensor interface and its emulator
 #   camera/        the camera interface and its OpenCV renderer (hv_camera)
 #   physics/       the tabletop as a Simbody system; pushes (hv_physics)
+#   manipulator/   the manipulator interface and its emulator
+#   rig/           the emulated cell: physics + range sensor + camera + manipulator (hv_rig)
 #   io/            range images as 16-bit PNG and colour previews (OpenCV)
 #   hvemu/         the emulators on their own, from the command line
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -26,6 +28,10 @@ add_library(hv_camera camera/camera.cc)
 target_link_libraries(hv_camera PUBLIC hv_devices PRIVATE ${OpenCV_LIBS})
 target_include_directories(hv_camera SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 hv_project_target(hv_camera)
+
+add_library(hv_rig manipulator/manipulator.cc rig/emulated_rig.cc)
+target_link_libraries(hv_rig PUBLIC hv_physics hv_camera)
+hv_project_target(hv_rig)
 
 add_library(hv_device_io io/images.cc)
 target_link_libraries(hv_device_io PUBLIC hv_devices hv_camera PRIVATE ${OpenCV_LIBS})

@@ -75,8 +75,18 @@ bool ManipulatorSettings::operator==(const ManipulatorSettings& o) const {
          std::tie(o.max_force_n, o.push_distance_m, o.push_speed_m_s);
 }
 
+bool DeviceFaults::Any() const { return !(*this == DeviceFaults{}); }
+
+bool DeviceFaults::operator==(const DeviceFaults& o) const {
+  return std::tie(occluded_marks, slipping_finger, range_sensor_timeout, camera_timeout,
+                  manipulator_timeout) == std::tie(o.occluded_marks, o.slipping_finger,
+                                                   o.range_sensor_timeout, o.camera_timeout,
+                                                   o.manipulator_timeout);
+}
+
 bool DeviceSettings::operator==(const DeviceSettings& o) const {
-  return range_sensor == o.range_sensor && camera == o.camera && manipulator == o.manipulator;
+  return range_sensor == o.range_sensor && camera == o.camera && manipulator == o.manipulator &&
+         faults == o.faults;
 }
 
 bool Scene::operator==(const Scene& o) const {

@@ -102,10 +102,23 @@ struct ManipulatorSettings {
   bool operator==(const ManipulatorSettings& o) const;
 };
 
+/// Faults on demand (our extension of hv-scene/1, "devices": {"faults": ...};
+/// docs/formats.md). Range dropout is `range_sensor.dropout`.
+struct DeviceFaults {
+  double occluded_marks = 0.0;   ///< share of the marks covered, [0, 1]
+  bool slipping_finger = false;  ///< the finger has no grip on what it pushes
+  bool range_sensor_timeout = false;
+  bool camera_timeout = false;
+  bool manipulator_timeout = false;
+  bool Any() const;
+  bool operator==(const DeviceFaults& o) const;
+};
+
 struct DeviceSettings {
   RangeSensorSettings range_sensor;
   CameraSettings camera;
   ManipulatorSettings manipulator;
+  DeviceFaults faults;
   bool operator==(const DeviceSettings& o) const;
 };
 

@@ -151,7 +151,7 @@ SceneObject ReadObject(const JsonCursor& c, std::vector<std::string>* warnings) 
 
 DeviceSettings ReadDevices(const JsonCursor& c, std::vector<std::string>* warnings) {
   c.ExpectObject();
-  c.CollectUnknownKeys({"range_sensor", "camera", "manipulator"}, warnings);
+  c.CollectUnknownKeys({"range_sensor", "camera", "manipulator", "faults"}, warnings);
   DeviceSettings d;
   if (auto r = c.OptionalMember("range_sensor")) {
     r->CollectUnknownKeys({"width", "height", "noise_m", "dropout"}, warnings);
@@ -176,6 +176,28 @@ DeviceSettings ReadDevices(const JsonCursor& c, std::vector<std::string>* warnin
     }
     if (auto v = m->OptionalMember("push_speed_m_s")) {
       d.manipulator.push_speed_m_s = v->NumberAtLeast(0.0, false);
+    }
+  }
+  if (auto f = c.OptionalMember("faults")) {
+    f->CollectUnknownKeys({"occluded_marks", "slipping_finger", "timeout"}, warnings);
+    if (auto v = f->OptionalMember("occluded_marks"))
+      d.faults.occluded_marks = v->NumberInRange(0.0, 1.0);
+    if (auto v = f->OptionalMember("slipping_finger")) d.faults.slipping_finger = v->Boolean();
+    if (auto v = f->OptionalMember("timeout")) {
+      const std::size_t n = v->ArraySize(0, 3);
+      for (std::size_t i = 0; i < n; ++i) {
+        const JsonCursor e = v->Element(i);
+        const std::string name = e.String();
+        if (name == "range_sensor") {
+          d.faults.range_sensor_timeout = true;
+        } else if (name == "camera") {
+          d.faults.camera_timeout = true;
+        } else if (name == "manipulator") {
+          d.faults.manipulator_timeout = true;
+        } else {
+          e.Fail("must be \"range_sensor\", \"camera\" or \"manipulator\", got " + e.Describe());
+        }
+      }
     }
   }
   return d;
@@ -429,6 +451,16 @@ std::string SceneToJsonText(const Scene& s) {
                    {{"max_force_n", d.manipulator.max_force_n},
                     {"push_distance_m", d.manipulator.push_distance_m},
                     {"push_speed_m_s", d.manipulator.push_speed_m_s}}}};
+  if (d.faults.Any()) {
+    ordered_json f;
+    f["occluded_marks"] = d.faults.occluded_marks;
+    f["slipping_finger"] = d.faults.slipping_finger;
+    f["timeout"] = ordered_json::array();
+    if (d.faults.range_sensor_timeout) f["timeout"].push_back("range_sensor");
+    if (d.faults.camera_timeout) f["timeout"].push_back("camera");
+    if (d.faults.manipulator_timeout) f["timeout"].push_back("manipulator");
+    j["devices"]["faults"] = f;
+  }
   if (s.seed) j["seed"] = *s.seed;
   return j.dump(2) + "\n";
 }

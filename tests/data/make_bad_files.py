@@ -129,6 +129,10 @@ SCENE_CASES = [
      "/devices/camera/noise_dn: must be >= 0, got -1"),
     ("force-zero", scene(setp(["devices", "manipulator"], {"max_force_n": 0})),
      "/devices/manipulator/max_force_n: must be > 0, got 0"),
+    ("fault-unknown-device", scene(setp(["devices", "faults"], {"timeout": ["gripper"]})),
+     '/devices/faults/timeout/0: must be "range_sensor", "camera" or "manipulator", got "gripper"'),
+    ("fault-occlusion-above-one", scene(setp(["devices", "faults"], {"occluded_marks": 1.2})),
+     "/devices/faults/occluded_marks: must be in [0, 1], got 1.2"),
     ("seed-fraction", scene(setp(["seed"], 1.5)), "/seed: must be an integer, got a number 1.5"),
 ]
 
