@@ -7,6 +7,7 @@
 // prints the true motion of every object, the peak force and whether the
 // force limit stopped the finger.
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -85,6 +86,16 @@ int main(int argc, char** argv) {
   if (push->parsed()) {
     if (!scene.IndexOf(object)) {
       std::cerr << "hvemu: push: \"" << object << "\" names no object of " << scene_file << "\n";
+      return kExitInvalid;
+    }
+    for (double v : point) {
+      if (!std::isfinite(v)) {
+        std::cerr << "hvemu: push: --point must be three finite numbers\n";
+        return kExitInvalid;
+      }
+    }
+    if (!std::isfinite(direction[0]) || !std::isfinite(direction[1]) || std::hypot(direction[0], direction[1]) < 1e-9) {
+      std::cerr << "hvemu: push: --direction must be two finite numbers, not both zero\n";
       return kExitInvalid;
     }
     hv::physics::TabletopPhysics physics(scene);
