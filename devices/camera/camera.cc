@@ -46,12 +46,6 @@ bool Occluded(std::int64_t seed, std::size_t solid, std::size_t mark, double fra
 
 }  // namespace
 
-Eigen::Vector2d CameraFrame::Project(const Eigen::Vector3d& p_world) const {
-  const Eigen::Vector3d p = world_T_camera.inverse() * p_world;
-  // Pixel (u, v) spans [u, u + 1): continuous coordinates put its centre at u + 0.5.
-  return {intrinsics.fx * p.x() / p.z() + intrinsics.cx,
-          intrinsics.fy * p.y() / p.z() + intrinsics.cy};
-}
 
 Eigen::Isometry3d EmulatedCamera::DefaultPose() { return LookAt({0, 0, 1.0}, {0, 0, 0}); }
 

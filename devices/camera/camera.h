@@ -16,18 +16,8 @@
 
 namespace hv::devices {
 
-struct CameraFrame {
-  PinholeIntrinsics intrinsics;
-  Eigen::Isometry3d world_T_camera = Eigen::Isometry3d::Identity();  ///< optical frame
-  double t_s = 0.0;                ///< time of the frame (push time during a push)
-  std::vector<std::uint8_t> grey;  ///< width * height, row-major
+using hv::CameraFrame;
 
-  std::uint8_t At(int u, int v) const {
-    return grey[static_cast<std::size_t>(v) * intrinsics.width + u];
-  }
-  /// Pixel coordinates (centre of pixel (u, v) at (u + 0.5, v + 0.5)) of a world point.
-  Eigen::Vector2d Project(const Eigen::Vector3d& p_world) const;
-};
 
 class Camera {
  public:

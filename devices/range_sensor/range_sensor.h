@@ -16,38 +16,15 @@
 #include "devices/device_result.h"
 #include "devices/scene/scene.h"
 #include "devices/world/solids.h"
+#include "solver/core/sensor_data.h"
 
 namespace hv::devices {
 
-/// A pinhole model; pixel (u, v) has its centre at (u + 0.5, v + 0.5).
-struct PinholeIntrinsics {
-  int width = 0;
-  int height = 0;
-  double fx = 0.0, fy = 0.0;  ///< focal lengths, px (may differ: non-square pixels)
-  double cx = 0.0, cy = 0.0;  ///< principal point, px
+using hv::PinholeIntrinsics;
+using hv::RangeImage;
+using hv::LookAt;
 
-  /// Intrinsics with the given fields of view about the image centre.
-  static PinholeIntrinsics FromFieldOfView(int width, int height, double hfov_rad, double vfov_rad);
-  /// The ray through the centre of pixel (u, v), sensor frame, with z = 1.
-  Eigen::Vector3d RayThrough(int u, int v) const;
-};
 
-/// A depth image: depth along the optical axis (sensor z) in metres per
-/// pixel, row-major; 0 marks a pixel with no return.
-struct RangeImage {
-  PinholeIntrinsics intrinsics;
-  Eigen::Isometry3d world_T_sensor = Eigen::Isometry3d::Identity();
-  std::vector<float> depth_m;
-
-  float At(int u, int v) const {
-    return depth_m[static_cast<std::size_t>(v) * intrinsics.width + u];
-  }
-  bool HasReturn(int u, int v) const { return At(u, v) > 0.0f; }
-  /// The measured point of pixel (u, v) in the world. @pre HasReturn(u, v).
-  Eigen::Vector3d WorldPoint(int u, int v) const;
-  /// Fraction of pixels with a return.
-  double ReturnFraction() const;
-};
 
 class RangeSensor {
  public:
@@ -93,8 +70,6 @@ class EmulatedRangeSensor final : public RangeSensor {
   RangeSensorFaults faults_;
 };
 
-/// The sensor pose looking from `eye` at `target` (up: world z).
-Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target);
 
 /// The five viewpoints the emulators' manipulator uses on its own (hvemu):
 /// "top" 0.8 m above the table centre, and "front" (+x), "rear" (-x),
