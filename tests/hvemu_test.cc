@@ -54,14 +54,16 @@ TEST(HvemuTest, PushPrintsTheTrueMotionOfEveryObject) {
   const fs::path scene = fs::path(HV_SHARED_DIR) / "scenes" / "two-blocks.json";
   if (!fs::exists(scene)) GTEST_SKIP() << "no ../shared/scenes";
   const fs::path frames = fs::temp_directory_path() / ("hvemu_push_" + std::to_string(::getpid()));
-  const auto r = RunCommand({BinPath("hvemu"), scene.string(), "push", "left", "--point", "-0.1,0,0.02",
-                             "--direction", "1,0", "--distance", "0.01", "--frames", frames.string()});
+  const auto r =
+      RunCommand({BinPath("hvemu"), scene.string(), "push", "left", "--point", "-0.1,0,0.02",
+                  "--direction", "1,0", "--distance", "0.01", "--frames", frames.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto line = nlohmann::json::parse(r.out);
   ASSERT_EQ(line["objects"].size(), 2u);
   EXPECT_EQ(line["objects"][0]["id"], "left");
   EXPECT_NEAR(line["objects"][0]["t"][0].get<double>(), 0.01, 0.001);
-  EXPECT_NEAR(line["objects"][1]["t"][0].get<double>(), 0.01, 0.001) << "the neighbour is pushed along";
+  EXPECT_NEAR(line["objects"][1]["t"][0].get<double>(), 0.01, 0.001)
+      << "the neighbour is pushed along";
   EXPECT_EQ(line["blocked"], false);
   EXPECT_GT(line["peak_force_n"].get<double>(), 0.0);
   EXPECT_TRUE(fs::exists(frames / "camera-000.png"));
@@ -71,16 +73,20 @@ TEST(HvemuTest, PushPrintsTheTrueMotionOfEveryObject) {
 TEST(HvemuTest, PushErrorsAreClear) {
   const fs::path scene = fs::path(HV_SHARED_DIR) / "scenes" / "single-block.json";
   if (!fs::exists(scene)) GTEST_SKIP() << "no ../shared/scenes";
-  const auto unknown = RunCommand({BinPath("hvemu"), scene.string(), "push", "shelf", "--point", "-0.1,0,0.02", "--direction", "1,0"});
+  const auto unknown = RunCommand({BinPath("hvemu"), scene.string(), "push", "shelf", "--point",
+                                   "-0.1,0,0.02", "--direction", "1,0"});
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_NE(unknown.err.find("\"shelf\" names no object"), std::string::npos) << unknown.err;
-  const auto inside = RunCommand({BinPath("hvemu"), scene.string(), "push", "block", "--point", "0,0,0.02", "--direction", "1,0"});
+  const auto inside = RunCommand({BinPath("hvemu"), scene.string(), "push", "block", "--point",
+                                  "0,0,0.02", "--direction", "1,0"});
   EXPECT_EQ(inside.exit_code, 1);
   EXPECT_NE(inside.err.find("start outside every object"), std::string::npos) << inside.err;
-  const auto nan = RunCommand({BinPath("hvemu"), scene.string(), "push", "block", "--point", "-0.1,0,0.02", "--direction", "nan,0"});
+  const auto nan = RunCommand({BinPath("hvemu"), scene.string(), "push", "block", "--point",
+                               "-0.1,0,0.02", "--direction", "nan,0"});
   EXPECT_EQ(nan.exit_code, 2);
   EXPECT_NE(nan.err.find("--direction must be two finite numbers"), std::string::npos) << nan.err;
-  const auto missing = RunCommand({BinPath("hvemu"), scene.string(), "push", "block", "--direction", "1,0"});
+  const auto missing =
+      RunCommand({BinPath("hvemu"), scene.string(), "push", "block", "--direction", "1,0"});
   EXPECT_EQ(missing.exit_code, 2) << "--point is required";
 }
 

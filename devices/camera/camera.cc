@@ -46,7 +46,6 @@ bool Occluded(std::int64_t seed, std::size_t solid, std::size_t mark, double fra
 
 }  // namespace
 
-
 Eigen::Isometry3d EmulatedCamera::DefaultPose() { return LookAt({0, 0, 1.0}, {0, 0, 0}); }
 
 EmulatedCamera::EmulatedCamera(WorldProvider world, const scene::CameraSettings& settings,

@@ -18,7 +18,6 @@ namespace hv::devices {
 
 using hv::CameraFrame;
 
-
 class Camera {
  public:
   virtual ~Camera() = default;

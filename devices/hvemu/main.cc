@@ -94,7 +94,8 @@ int main(int argc, char** argv) {
         return kExitInvalid;
       }
     }
-    if (!std::isfinite(direction[0]) || !std::isfinite(direction[1]) || std::hypot(direction[0], direction[1]) < 1e-9) {
+    if (!std::isfinite(direction[0]) || !std::isfinite(direction[1]) ||
+        std::hypot(direction[0], direction[1]) < 1e-9) {
       std::cerr << "hvemu: push: --direction must be two finite numbers, not both zero\n";
       return kExitInvalid;
     }

@@ -44,10 +44,6 @@ class PixelNoise {
 
 }  // namespace
 
-
-
-
-
 EmulatedRangeSensor::EmulatedRangeSensor(WorldProvider world,
                                          const scene::RangeSensorSettings& settings,
                                          std::int64_t seed)
@@ -141,7 +137,6 @@ DeviceResult<RangeImage> EmulatedRangeSensor::Capture(const Eigen::Isometry3d& w
   for (auto& t : pool) t.join();
   return {std::move(img), ""};
 }
-
 
 std::optional<Eigen::Isometry3d> StandardViewpoint(const std::string& name) {
   const Eigen::Vector3d centre(0, 0, 0);

@@ -20,11 +20,9 @@
 
 namespace hv::devices {
 
+using hv::LookAt;
 using hv::PinholeIntrinsics;
 using hv::RangeImage;
-using hv::LookAt;
-
-
 
 class RangeSensor {
  public:
@@ -69,7 +67,6 @@ class EmulatedRangeSensor final : public RangeSensor {
   std::uint64_t captures_ = 0;
   RangeSensorFaults faults_;
 };
-
 
 /// The five viewpoints the emulators' manipulator uses on its own (hvemu):
 /// "top" 0.8 m above the table centre, and "front" (+x), "rear" (-x),

@@ -22,16 +22,13 @@ PinholeIntrinsics PinholeIntrinsics::FromFieldOfView(int width, int height, doub
   return k;
 }
 
-
 Eigen::Vector3d PinholeIntrinsics::RayThrough(int u, int v) const {
   return {(u + 0.5 - cx) / fx, (v + 0.5 - cy) / fy, 1.0};
 }
 
-
 Eigen::Vector3d RangeImage::WorldPoint(int u, int v) const {
   return world_T_sensor * (intrinsics.RayThrough(u, v) * static_cast<double>(At(u, v)));
 }
-
 
 double RangeImage::ReturnFraction() const {
   if (depth_m.empty()) return 0.0;
@@ -40,14 +37,12 @@ double RangeImage::ReturnFraction() const {
   return static_cast<double>(n) / depth_m.size();
 }
 
-
 Eigen::Vector2d CameraFrame::Project(const Eigen::Vector3d& p_world) const {
   const Eigen::Vector3d p = world_T_camera.inverse() * p_world;
   // Pixel (u, v) spans [u, u + 1): continuous coordinates put its centre at u + 0.5.
   return {intrinsics.fx * p.x() / p.z() + intrinsics.cx,
           intrinsics.fy * p.y() / p.z() + intrinsics.cy};
 }
-
 
 Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
   const Eigen::Vector3d z = (target - eye).normalized();

@@ -1,0 +1,104 @@
+#include "solver/observe/viewpoints.h"
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
+
+namespace hv::observe {
+
+bool ViewpointOptions::IsValid(std::string* why) const {
+  auto bad = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (!(object_clearance_m > 0)) return bad("object_clearance_m must be > 0");
+  if (!(standoff_margin_m >= 0)) return bad("standoff_margin_m must be >= 0");
+  if (!(fov_rad > 0 && fov_rad < M_PI)) return bad("fov_rad must be in (0, pi)");
+  if (min_object_points < 3) return bad("min_object_points must be >= 3");
+  return true;
+}
+
+// Derivation in our z-up frame (the paper's formulas in 3.1 mix the axes):
+// let c be the centroid of the object points, e1 the principal axis of their
+// xy spread (in the plane of symmetry S) and e2 = z x e1 (normal to S). The
+// paper puts V_top at (0, 0, H) above c and the side views on the axes of this
+// frame at half the height, z_height / 2. A side view must see the whole width
+// across its line of sight from its stand-off d: w / 2 <= (d - depth / 2) tan(fov / 2),
+// so d = depth / 2 + (w / 2) / tan(fov / 2) + margin, where depth is the extent
+// along the line of sight and w the larger of the width across it and the
+// height. Then
+//   V_front = c + d_x e1,  V_rear = c - d_x e1   (looking along -e1, +e1)
+//   V_left  = c + d_y e2,  V_right = c - d_y e2  (looking along -e2, +e2)
+// with d_x from (depth, w) = (x_width, max(y_width, z_height)) and d_y from
+// (y_width, max(x_width, z_height)), each at height max(z_height / 2, the arm's minimum).
+Result<ViewpointPlan> PlanViewpoints(const RangeImage& top, const ViewpointOptions& o) {
+  using R = Result<ViewpointPlan>;
+  std::string why;
+  if (!o.IsValid(&why)) return R::Fail("viewpoints: " + why);
+  const auto& k = top.intrinsics;
+  if (k.width <= 0 || k.height <= 0 ||
+      top.depth_m.size() != static_cast<std::size_t>(k.width) * k.height) {
+    return R::Fail("viewpoints: the top range image is empty or malformed");
+  }
+  std::vector<Eigen::Vector3d> pts;
+  int returns = 0;
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      if (!top.HasReturn(u, v)) continue;
+      ++returns;
+      const Eigen::Vector3d p = top.WorldPoint(u, v);
+      if (p.z() > o.object_clearance_m) pts.push_back(p);
+    }
+  }
+  if (returns == 0) return R::Fail("viewpoints: the top range image has no valid pixel");
+  if (static_cast<int>(pts.size()) < o.min_object_points) {
+    return R::Fail("viewpoints: the top view sees no object above the floor (" +
+                   std::to_string(pts.size()) + " returns higher than " +
+                   std::to_string(o.object_clearance_m) + " m)");
+  }
+  SceneExtent e;
+  e.object_points = static_cast<int>(pts.size());
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  e.min = e.max = pts[0];
+  for (const auto& p : pts) {
+    mean += p.head<2>();
+    e.min = e.min.cwiseMin(p);
+    e.max = e.max.cwiseMax(p);
+  }
+  mean /= pts.size();
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto& p : pts) cov += (p.head<2>() - mean) * (p.head<2>() - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+  const Eigen::Vector2d e1 = eig.eigenvectors().col(1);  // largest eigenvalue last
+  const Eigen::Vector2d e2(-e1.y(), e1.x());
+  double lo1 = INFINITY, hi1 = -INFINITY, lo2 = INFINITY, hi2 = -INFINITY;
+  for (const auto& p : pts) {
+    const Eigen::Vector2d q = p.head<2>() - mean;
+    lo1 = std::min(lo1, q.dot(e1)), hi1 = std::max(hi1, q.dot(e1));
+    lo2 = std::min(lo2, q.dot(e2)), hi2 = std::max(hi2, q.dot(e2));
+  }
+  e.centre = mean;
+  e.symmetry_axis_rad = std::atan2(e1.y(), e1.x());
+  e.width_along_m = hi1 - lo1;
+  e.width_across_m = hi2 - lo2;
+  e.height_m = e.max.z();
+
+  const double t = std::tan(o.fov_rad / 2);
+  // Stand-offs measured from the centre, covering the far side of the extent.
+  const double half1 = std::max(hi1, -lo1), half2 = std::max(hi2, -lo2);
+  const double d1 = half1 + 0.5 * std::max(2 * half2, e.height_m) / t + o.standoff_margin_m;
+  const double d2 = half2 + 0.5 * std::max(2 * half1, e.height_m) / t + o.standoff_margin_m;
+  const double z = std::max(e.height_m / 2, o.min_sensor_height_m);
+  const Eigen::Vector3d target(mean.x(), mean.y(), e.height_m / 2);
+  auto at = [&](const Eigen::Vector2d& dir, double d) {
+    const Eigen::Vector2d p = mean + d * dir;
+    return LookAt({p.x(), p.y(), z}, target);
+  };
+  ViewpointPlan plan;
+  plan.extent = e;
+  plan.sides = {at(e1, d1), at(-e1, d1), at(e2, d2), at(-e2, d2)};
+  return R::Ok(plan);
+}
+
+}  // namespace hv::observe

@@ -1,0 +1,46 @@
+#pragma once
+// Viewpoint planning (paper 3.1): from the top range image, the objects'
+// extent and plane of symmetry, then the four side viewpoints.
+
+#include <array>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "solver/core/result.h"
+#include "solver/core/sensor_data.h"
+
+namespace hv::observe {
+
+struct ViewpointOptions {
+  double object_clearance_m = 0.004;     ///< returns higher than this above the floor are objects
+  double standoff_margin_m = 0.05;       ///< extra distance beyond what the field of view needs
+  double min_sensor_height_m = 0.05;     ///< the arm does not go lower
+  double fov_rad = 50.0 * M_PI / 180.0;  ///< the sensor's narrower field of view
+  int min_object_points = 30;            ///< fewer returns than this: "no objects seen"
+  bool IsValid(std::string* why) const;
+};
+
+/// What the top view tells: where the objects are and how they are laid out.
+struct SceneExtent {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  ///< centroid of the object points (xy)
+  double symmetry_axis_rad =
+      0.0;                      ///< direction of the plane of symmetry (the points' principal axis)
+  double width_along_m = 0.0;   ///< extent along the symmetry axis (the paper's x_width)
+  double width_across_m = 0.0;  ///< extent across it (y_width)
+  double height_m = 0.0;        ///< highest return (z_height)
+  Eigen::Vector3d min = Eigen::Vector3d::Zero(), max = Eigen::Vector3d::Zero();  ///< world box
+  int object_points = 0;
+};
+
+struct ViewpointPlan {
+  SceneExtent extent;
+  /// front, rear, left, right: world_T_sensor looking at the objects' centre.
+  std::array<Eigen::Isometry3d, 4> sides;
+  static constexpr std::array<const char*, 4> kNames{"front", "rear", "left", "right"};
+};
+
+/// Fails with a reason when the top view sees no objects or has no returns.
+Result<ViewpointPlan> PlanViewpoints(const RangeImage& top, const ViewpointOptions& options = {});
+
+}  // namespace hv::observe
