@@ -9,6 +9,6 @@ target_link_libraries(hv_model PUBLIC hv_core)
 hv_project_target(hv_model)
 
 # The scan: viewpoints, carving, decomposition into the initial graph.
-add_library(hv_scan observe/viewpoints.cc carve/volume.cc)
+add_library(hv_scan observe/viewpoints.cc carve/volume.cc decompose/decompose.cc)
 target_link_libraries(hv_scan PUBLIC hv_model)
 hv_project_target(hv_scan)

@@ -142,16 +142,21 @@ Result<Volume> CarveVolume(const std::vector<const RangeImage*>& views, const Vo
       std::max(1, static_cast<int>(std::ceil(std::min(top + o.headroom_m, o.max_height_m) / s)));
   Volume vol(Eigen::Vector3d(-0.5 * nx * s, -0.5 * ny * s, 0.0), s, nx, ny, nz);
   std::vector<std::uint8_t> evidence(static_cast<std::size_t>(nx) * ny * nz, 0);
-  // A voxel whose centre lies in front of the measured surface is free; the
-  // band of three standard deviations of depth noise keeps noise from
-  // carving into the body. (A band of half a voxel diagonal would thicken
-  // every top by a layer.)
-  const double band = 3 * o.depth_noise_m;
+  // A voxel whose centre lies in front of the measured surface is free. The
+  // top view meets the tops head-on: a band of three standard deviations of
+  // depth noise keeps noise from carving into them (half a voxel diagonal
+  // would thicken every top by a layer). The side views meet the tops at
+  // grazing angles, where a ray passing a hair above a voxel's centre ends
+  // far behind it: for them, a voxel within half its diagonal of the
+  // surface is not seen through.
+  const double band_top = 3 * o.depth_noise_m;
+  const double band_side = 0.5 * s * std::sqrt(3.0) + 3 * o.depth_noise_m;
 
   auto carve_slabs = [&](int k_begin, int k_end) {
     for (std::size_t view = 0; view < prepared.size(); ++view) {
       const PreparedView& pv = prepared[view];
       const std::uint8_t behind = view == 0 ? kBehindTop : kBehindOtherUnit;
+      const double band = view == 0 ? band_top : band_side;
       const auto& in = pv.image->intrinsics;
       // The sensor-frame position is affine in the voxel indices.
       const Eigen::Vector3d base = pv.r * vol.Centre(0, 0, 0) + pv.t;

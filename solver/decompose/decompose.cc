@@ -1,0 +1,433 @@
+#include "solver/decompose/decompose.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+namespace hv::decompose {
+namespace {
+
+constexpr double kContinuationShare =
+    0.98;                                  // share of cells within the band for "the same outline"
+constexpr double kBridgeShare = 0.1;       // a second object under this share of a cross-section
+constexpr int kConcaveCellsForPlane = 10;  // concave edge cells that make a contact plane
+
+double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+Eigen::Vector2d ClosestOnSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                                 const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return a + t * ab;
+}
+
+// A set of cells in one slice, as a mask over the nx x ny grid.
+struct SliceMask {
+  int nx = 0, ny = 0;
+  std::vector<std::uint8_t> in;
+  bool at(int i, int j) const { return i >= 0 && j >= 0 && i < nx && j < ny && in[j * nx + i]; }
+};
+
+// Cells within `band` (Chebyshev) of the mask.
+SliceMask Dilate(const SliceMask& m, int band) {
+  SliceMask out{m.nx, m.ny, std::vector<std::uint8_t>(m.in.size(), 0)};
+  // Separable max filter: rows then columns.
+  std::vector<std::uint8_t> rows(m.in.size(), 0);
+  for (int j = 0; j < m.ny; ++j)
+    for (int i = 0; i < m.nx; ++i)
+      if (m.in[j * m.nx + i])
+        for (int d = std::max(0, i - band); d <= std::min(m.nx - 1, i + band); ++d)
+          rows[j * m.nx + d] = 1;
+  for (int j = 0; j < m.ny; ++j)
+    for (int i = 0; i < m.nx; ++i)
+      if (rows[j * m.nx + i])
+        for (int d = std::max(0, j - band); d <= std::min(m.ny - 1, j + band); ++d)
+          out.in[d * m.nx + i] = 1;
+  return out;
+}
+
+double ShareWithin(const std::vector<int>& cells, const SliceMask& dilated) {
+  if (cells.empty()) return 1.0;
+  int n = 0;
+  for (int c : cells) n += dilated.in[c];
+  return static_cast<double>(n) / cells.size();
+}
+
+}  // namespace
+
+bool DecomposeOptions::IsValid(std::string* why) const {
+  auto bad = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (outline_band_voxels < 0 || outline_band_voxels > 10)
+    return bad("outline_band_voxels must be in [0, 10]");
+  if (!(flush_fraction > 0 && flush_fraction <= 1)) return bad("flush_fraction must be in (0, 1]");
+  if (min_object_voxels < 1) return bad("min_object_voxels must be >= 1");
+  if (!(adjacency_gap_voxels >= 0)) return bad("adjacency_gap_voxels must be >= 0");
+  return true;
+}
+
+Polygon2 ConvexHull(Polygon2 p) {
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  p.erase(std::unique(p.begin(), p.end(),
+                      [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a == b; }),
+          p.end());
+  if (p.size() < 3) return p;
+  Polygon2 h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && Cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && Cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+Polygon2 ClipToHalfPlane(const Polygon2& poly, const Eigen::Vector2d& n, double c) {
+  Polygon2 out;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Eigen::Vector2d& a = poly[i];
+    const Eigen::Vector2d& b = poly[(i + 1) % poly.size()];
+    const double da = n.dot(a) - c, db = n.dot(b) - c;
+    if (da <= 0) out.push_back(a);
+    if ((da < 0 && db > 0) || (da > 0 && db < 0)) out.push_back(a + (b - a) * (da / (da - db)));
+  }
+  return out;
+}
+
+double ConvexDistance(const Polygon2& a, const Polygon2& b, Eigen::Vector2d* on_a,
+                      Eigen::Vector2d* on_b) {
+  // Separating axes over both polygons' edge normals: overlap when none separates.
+  double gap = -std::numeric_limits<double>::infinity();
+  for (const Polygon2* p : {&a, &b}) {
+    for (std::size_t i = 0; i < p->size(); ++i) {
+      const Eigen::Vector2d e = (*p)[(i + 1) % p->size()] - (*p)[i];
+      if (e.squaredNorm() == 0) continue;
+      const Eigen::Vector2d n = Eigen::Vector2d(e.y(), -e.x()).normalized();
+      double amin = INFINITY, amax = -INFINITY, bmin = INFINITY, bmax = -INFINITY;
+      for (const auto& q : a) amin = std::min(amin, n.dot(q)), amax = std::max(amax, n.dot(q));
+      for (const auto& q : b) bmin = std::min(bmin, n.dot(q)), bmax = std::max(bmax, n.dot(q));
+      gap = std::max(gap, std::max(bmin - amax, amin - bmax));
+    }
+  }
+  double best = INFINITY;
+  Eigen::Vector2d pa = a.empty() ? Eigen::Vector2d::Zero() : a[0],
+                  pb = b.empty() ? Eigen::Vector2d::Zero() : b[0];
+  for (int side = 0; side < 2; ++side) {
+    const Polygon2& verts = side == 0 ? a : b;
+    const Polygon2& edges = side == 0 ? b : a;
+    for (const auto& v : verts) {
+      for (std::size_t i = 0; i < edges.size(); ++i) {
+        const Eigen::Vector2d q = ClosestOnSegment(v, edges[i], edges[(i + 1) % edges.size()]);
+        const double d = (q - v).norm();
+        if (d < best) {
+          best = d;
+          pa = side == 0 ? v : q;
+          pb = side == 0 ? q : v;
+        }
+      }
+    }
+  }
+  if (on_a) *on_a = pa;
+  if (on_b) *on_b = pb;
+  return gap <= 0 ? 0.0 : best;
+}
+
+Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d& workspace_m,
+                                const DecomposeOptions& o) {
+  using R = Result<Decomposition>;
+  std::string why;
+  if (!o.IsValid(&why)) return R::Fail("decompose: " + why);
+  const int nx = vol.nx(), ny = vol.ny(), nz = vol.nz();
+  const double s = vol.voxel_m();
+  const std::size_t slice = static_cast<std::size_t>(nx) * ny;
+  std::vector<int> owner(slice * nz, -1);
+  struct Building {
+    int parent = -1;
+    int k_base = 0;   // lowest slice
+    int k_split = 0;  // where it first showed as a cross-section of its own
+  };
+  std::vector<Building> objects;
+
+  std::vector<int> comp(slice);
+  for (int k = 0; k < nz; ++k) {
+    // Connected cross-sections of this slice (8-connected: a corner cell
+    // belongs with its diagonal neighbour).
+    std::fill(comp.begin(), comp.end(), -1);
+    std::vector<std::vector<int>> components;
+    for (int j = 0; j < ny; ++j) {
+      for (int i = 0; i < nx; ++i) {
+        const int c0 = j * nx + i;
+        if (comp[c0] >= 0 || !carve::IsBody(vol.at(i, j, k))) continue;
+        std::vector<int> cells{c0};
+        comp[c0] = static_cast<int>(components.size());
+        for (std::size_t q = 0; q < cells.size(); ++q) {
+          const int ci = cells[q] % nx, cj = cells[q] / nx;
+          const int ni[8] = {ci + 1, ci - 1, ci, ci, ci + 1, ci + 1, ci - 1, ci - 1};
+          const int nj[8] = {cj, cj, cj + 1, cj - 1, cj + 1, cj - 1, cj + 1, cj - 1};
+          for (int n = 0; n < 8; ++n) {
+            if (ni[n] < 0 || nj[n] < 0 || ni[n] >= nx || nj[n] >= ny) continue;
+            const int c = nj[n] * nx + ni[n];
+            if (comp[c] < 0 && carve::IsBody(vol.at(ni[n], nj[n], k))) {
+              comp[c] = comp[c0];
+              cells.push_back(c);
+            }
+          }
+        }
+        components.push_back(std::move(cells));
+      }
+    }
+    // What each object occupies in the slice below.
+    std::map<int, std::vector<int>> below;
+    if (k > 0) {
+      for (std::size_t c = 0; c < slice; ++c) {
+        const int ob = owner[(k - 1) * slice + c];
+        if (ob >= 0) below[ob].push_back(static_cast<int>(c));
+      }
+    }
+    for (const auto& cells : components) {
+      std::map<int, int> overlap;
+      for (int c : cells) {
+        if (k > 0 && owner[(k - 1) * slice + c] >= 0) ++overlap[owner[(k - 1) * slice + c]];
+      }
+      int assign;
+      if (overlap.empty()) {
+        // Only the floor layer may start an object: anything else with
+        // nothing under it cannot stand (rim artefacts where no view reached).
+        if (k > 0) continue;
+        assign = static_cast<int>(objects.size());
+        objects.push_back({-1, k, k});
+      } else {
+        int main = overlap.begin()->first;
+        for (const auto& [ob, n] : overlap)
+          if (n > overlap[main]) main = ob;
+        int bridged = 0;
+        for (const auto& [ob, n] : overlap)
+          bridged += ob != main && n > kBridgeShare * cells.size();
+        SliceMask b_mask{nx, ny, std::vector<std::uint8_t>(slice, 0)},
+            c_mask{nx, ny, std::vector<std::uint8_t>(slice, 0)};
+        const auto& b_cells = below[main];
+        for (int c : b_cells) b_mask.in[c] = 1;
+        for (int c : cells) c_mask.in[c] = 1;
+        const double c_in_b = ShareWithin(cells, Dilate(b_mask, o.outline_band_voxels));
+        const double b_in_c = ShareWithin(b_cells, Dilate(c_mask, o.outline_band_voxels));
+        if (bridged == 0 && c_in_b >= kContinuationShare && b_in_c >= kContinuationShare) {
+          assign = main;  // the same outline: the same object
+        } else if (bridged == 0 && c_in_b >= kContinuationShare) {
+          // Smaller than what is below: standing on it, or a taller neighbour
+          // flush against its outline.
+          SliceMask outside = b_mask;
+          for (auto& x : outside.in) x = !x;
+          const SliceMask near_outside = Dilate(outside, o.outline_band_voxels);
+          int boundary = 0, flush = 0;
+          for (int c : cells) {
+            const int ci = c % nx, cj = c / nx;
+            if (c_mask.at(ci + 1, cj) && c_mask.at(ci - 1, cj) && c_mask.at(ci, cj + 1) &&
+                c_mask.at(ci, cj - 1))
+              continue;
+            ++boundary;
+            flush += near_outside.in[c];
+          }
+          assign = static_cast<int>(objects.size());
+          if (boundary > 0 && flush >= o.flush_fraction * boundary) {
+            objects.push_back({objects[main].parent, objects[main].k_base, k});
+            for (int kk = objects[main].k_base; kk < k; ++kk)
+              for (int c : cells)
+                if (owner[kk * slice + c] == main) owner[kk * slice + c] = assign;
+          } else {
+            objects.push_back({main, k, k});
+          }
+        } else {
+          assign = static_cast<int>(
+              objects.size());  // overhanging or bridging: carried by the main support
+          objects.push_back({main, k, k});
+        }
+      }
+      for (int c : cells) owner[k * slice + c] = assign;
+    }
+  }
+
+  // Fragments (too small or too thin to be an object: carving noise along
+  // edges) join the real object they touch most; with none, they go.
+  const int n_obj = static_cast<int>(objects.size());
+  std::vector<int> count(n_obj, 0);
+  std::vector<Eigen::Vector2i> cmin(n_obj, Eigen::Vector2i(nx, ny)),
+      cmax(n_obj, Eigen::Vector2i(-1, -1));
+  std::vector<int> top_slice(n_obj, -1);
+  std::map<std::pair<int, int>, int> touching;
+  for (int k = 0; k < nz; ++k) {
+    for (int j = 0; j < ny; ++j) {
+      for (int i = 0; i < nx; ++i) {
+        const int ob = owner[k * slice + j * nx + i];
+        if (ob < 0) continue;
+        ++count[ob];
+        top_slice[ob] = std::max(top_slice[ob], k);
+        cmin[ob] = cmin[ob].cwiseMin(Eigen::Vector2i(i, j));
+        cmax[ob] = cmax[ob].cwiseMax(Eigen::Vector2i(i, j));
+        const int nb[3] = {i + 1 < nx ? owner[k * slice + j * nx + i + 1] : -1,
+                           j + 1 < ny ? owner[k * slice + (j + 1) * nx + i] : -1,
+                           k + 1 < nz ? owner[(k + 1) * slice + j * nx + i] : -1};
+        for (int other : nb) {
+          if (other >= 0 && other != ob) {
+            ++touching[{ob, other}];
+            ++touching[{other, ob}];
+          }
+        }
+      }
+    }
+  }
+  auto fragment = [&](int ob) {
+    const Eigen::Vector2i ext = cmax[ob] - cmin[ob] + Eigen::Vector2i::Ones();
+    // Layers of its own: a taller neighbour must rise above what it was split from.
+    const int own_layers = top_slice[ob] - objects[ob].k_split + 1;
+    return count[ob] < o.min_object_voxels || ext.minCoeff() < o.min_thickness_voxels ||
+           own_layers < o.min_height_voxels;
+  };
+  std::vector<int> remap(n_obj, -1);  // -1 kept, >= 0 merged into, -2 dropped
+  for (int ob = 0; ob < n_obj; ++ob) {
+    if (count[ob] == 0) {
+      remap[ob] = -2;
+      continue;
+    }
+    if (!fragment(ob)) continue;
+    int best = -2, best_n = 0;
+    for (const auto& [pair, n] : touching) {
+      if (pair.first == ob && !fragment(pair.second) && n > best_n) best = pair.second, best_n = n;
+    }
+    remap[ob] = best;
+  }
+  std::vector<int> final_id(n_obj, -1);
+  Decomposition out;
+  for (int ob = 0; ob < n_obj; ++ob) {
+    if (remap[ob] != -1) continue;
+    final_id[ob] = static_cast<int>(out.parts.size());
+    Part p;
+    int par = objects[ob].parent;
+    while (par >= 0 && remap[par] != -1) par = remap[par] >= 0 ? remap[par] : -1;
+    p.parent = par >= 0 ? final_id[par] : -1;
+    out.parts.push_back(p);
+  }
+  if (out.parts.empty())
+    return R::Fail("decompose: the volume holds no object (no body voxels above the floor)");
+
+  std::vector<Polygon2> all_pts(out.parts.size()), low_pts(out.parts.size()),
+      top_pts(out.parts.size());
+  std::vector<int> k_min(out.parts.size(), nz), k_max(out.parts.size(), -1);
+  std::vector<Eigen::Vector3d> sum(out.parts.size(), Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> lo(out.parts.size(), Eigen::Vector3d::Constant(INFINITY)),
+      hi(out.parts.size(), Eigen::Vector3d::Constant(-INFINITY));
+  for (int k = 0; k < nz; ++k) {
+    for (std::size_t c = 0; c < slice; ++c) {
+      int ob = owner[k * slice + c];
+      if (ob < 0) continue;
+      while (remap[ob] >= 0) ob = remap[ob];
+      if (remap[ob] == -2) continue;
+      const int id = final_id[ob];
+      const int i = static_cast<int>(c) % nx, j = static_cast<int>(c) / nx;
+      const Eigen::Vector3d ctr = vol.Centre(i, j, k);
+      Part& p = out.parts[id];
+      ++p.voxels;
+      sum[id] += ctr;
+      lo[id] = lo[id].cwiseMin(ctr);
+      hi[id] = hi[id].cwiseMax(ctr);
+      k_min[id] = std::min(k_min[id], k);
+      k_max[id] = std::max(k_max[id], k);
+    }
+  }
+  // Outlines: the cell corners of each object's columns, lowest and highest slices.
+  for (int k = 0; k < nz; ++k) {
+    for (std::size_t c = 0; c < slice; ++c) {
+      int ob = owner[k * slice + c];
+      if (ob < 0) continue;
+      while (remap[ob] >= 0) ob = remap[ob];
+      if (remap[ob] == -2) continue;
+      const int id = final_id[ob];
+      const int i = static_cast<int>(c) % nx, j = static_cast<int>(c) / nx;
+      const Eigen::Vector2d ctr = vol.Centre(i, j, k).head<2>();
+      for (const Eigen::Vector2d& corner : {Eigen::Vector2d(-1, -1), Eigen::Vector2d(1, -1),
+                                            Eigen::Vector2d(1, 1), Eigen::Vector2d(-1, 1)}) {
+        const Eigen::Vector2d q = ctr + 0.5 * s * corner;
+        all_pts[id].push_back(q);
+        if (k == k_min[id]) low_pts[id].push_back(q);
+        if (k == k_max[id]) top_pts[id].push_back(q);
+      }
+    }
+    // Keep the point sets small: hull them slice by slice.
+    for (std::size_t id = 0; id < out.parts.size(); ++id) {
+      if (all_pts[id].size() > 4096) all_pts[id] = ConvexHull(all_pts[id]);
+    }
+  }
+  // A ragged top layer (edge voxels that no view carved) should not lift the
+  // top: it is the highest slice holding half the part's largest cross-section.
+  std::vector<std::vector<int>> area(out.parts.size(), std::vector<int>(nz, 0));
+  for (int k = 0; k < nz; ++k) {
+    for (std::size_t c = 0; c < slice; ++c) {
+      int ob = owner[k * slice + c];
+      if (ob < 0) continue;
+      while (remap[ob] >= 0) ob = remap[ob];
+      if (remap[ob] != -2) ++area[final_id[ob]][k];
+    }
+  }
+  for (std::size_t id = 0; id < out.parts.size(); ++id) {
+    const int biggest = *std::max_element(area[id].begin(), area[id].end());
+    int k = k_max[id];
+    while (k > k_min[id] && 2 * area[id][k] < biggest) --k;
+    k_max[id] = k;
+  }
+  for (std::size_t id = 0; id < out.parts.size(); ++id) {
+    Part& p = out.parts[id];
+    p.centroid = sum[id] / p.voxels;
+    p.base_height = k_min[id] * s;
+    p.top_height = (k_max[id] + 1) * s;
+    p.bbox_min = Eigen::Vector3d(lo[id].x() - s / 2, lo[id].y() - s / 2, p.base_height);
+    p.bbox_max = Eigen::Vector3d(hi[id].x() + s / 2, hi[id].y() + s / 2, p.top_height);
+    p.volume = p.voxels * s * s * s;
+    p.footprint = ConvexHull(all_pts[id]);
+    p.contact = ConvexHull(low_pts[id]);
+    p.top = ConvexHull(top_pts[id]);
+  }
+
+  // Adjacency and free spaces among objects on the same carrier.
+  const double hx = workspace_m.x() / 2, hy = workspace_m.y() / 2;
+  const Polygon2 table{{hx, hy}, {-hx, hy}, {-hx, -hy}, {hx, -hy}};
+  for (std::size_t a = 0; a < out.parts.size(); ++a) {
+    const Part& pa = out.parts[a];
+    Polygon2 fs = pa.parent < 0 ? table : out.parts[pa.parent].top;
+    for (std::size_t b = 0; b < out.parts.size(); ++b) {
+      if (a == b || out.parts[b].parent != pa.parent) continue;
+      Eigen::Vector2d ca, cb;
+      const double d = ConvexDistance(pa.footprint, out.parts[b].footprint, &ca, &cb);
+      if (a < b && d <= o.adjacency_gap_voxels * s)
+        out.adjacent.emplace_back(static_cast<int>(a), static_cast<int>(b));
+      // The half of the carrier on this side of the line between them (4.3).
+      Eigen::Vector2d n =
+          d > 1e-9 ? Eigen::Vector2d((cb - ca) / d)
+                   : Eigen::Vector2d((out.parts[b].centroid - pa.centroid).head<2>().normalized());
+      if (!n.allFinite()) continue;
+      fs = ClipToHalfPlane(fs, n, n.dot(0.5 * (ca + cb)));
+    }
+    out.free_space.push_back(fs);
+  }
+
+  // Contact planes: slices with concave L-joint edges.
+  for (int k = 0; k < nz; ++k) {
+    int concave = 0;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) concave += vol.at(i, j, k) == carve::Label::kConcaveEdge;
+    if (concave >= kConcaveCellsForPlane) out.contact_planes.push_back(k * s);
+  }
+  return R::Ok(std::move(out));
+}
+
+}  // namespace hv::decompose
