@@ -4,3 +4,12 @@
 add_library(hv_dds dds/entity.cc dds/model_codec.cc)
 target_link_libraries(hv_dds PUBLIC hv_idl hv_model CycloneDDS::ddsc)
 hv_project_target(hv_dds)
+
+# jobs/: the pipeline driven on the device interfaces (hv_jobs).
+add_library(hv_jobs jobs/scan_job.cc)
+target_link_libraries(hv_jobs PUBLIC hv_scan hv_rig)
+hv_project_target(hv_jobs)
+
+add_executable(hvd hvd/main.cc)
+target_link_libraries(hvd PRIVATE hv_jobs CLI11::CLI11)
+hv_project_target(hvd)

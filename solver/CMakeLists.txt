@@ -1,7 +1,8 @@
 # solver/: the perception and learning pipeline, pure computation (no DDS).
 #   core/   errors, JSON reading with paths, planar geometry (hv_core)
 #   model/  hv-model/1: the relational constraint graph (hv_model)
-#   observe/ viewpoint planning; carve/ the voxel volume (hv_scan)
+#   observe/ viewpoints, marks; carve/ the voxel volume; decompose/ objects;
+#   scan/ the initial graph (hv_scan)
 add_subdirectory(core)
 
 add_library(hv_model model/model.cc model/model_json.cc)
@@ -9,6 +10,9 @@ target_link_libraries(hv_model PUBLIC hv_core)
 hv_project_target(hv_model)
 
 # The scan: viewpoints, carving, decomposition into the initial graph.
-add_library(hv_scan observe/viewpoints.cc carve/volume.cc decompose/decompose.cc)
-target_link_libraries(hv_scan PUBLIC hv_model)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
+add_library(hv_scan observe/viewpoints.cc observe/marks.cc carve/volume.cc decompose/decompose.cc
+                    scan/initial_model.cc)
+target_link_libraries(hv_scan PUBLIC hv_model PRIVATE ${OpenCV_LIBS})
+target_include_directories(hv_scan SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 hv_project_target(hv_scan)

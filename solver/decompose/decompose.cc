@@ -345,6 +345,23 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
       k_max[id] = std::max(k_max[id], k);
     }
   }
+  // A ragged top layer (edge voxels that no view carved) should not lift the
+  // top: it is the highest slice holding half the part's largest cross-section.
+  std::vector<std::vector<int>> area(out.parts.size(), std::vector<int>(nz, 0));
+  for (int k = 0; k < nz; ++k) {
+    for (std::size_t c = 0; c < slice; ++c) {
+      int ob = owner[k * slice + c];
+      if (ob < 0) continue;
+      while (remap[ob] >= 0) ob = remap[ob];
+      if (remap[ob] != -2) ++area[final_id[ob]][k];
+    }
+  }
+  for (std::size_t id = 0; id < out.parts.size(); ++id) {
+    const int biggest = *std::max_element(area[id].begin(), area[id].end());
+    int k = k_max[id];
+    while (k > k_min[id] && 2 * area[id][k] < biggest) --k;
+    k_max[id] = k;
+  }
   // Outlines: the cell corners of each object's columns, lowest and highest slices.
   for (int k = 0; k < nz; ++k) {
     for (std::size_t c = 0; c < slice; ++c) {
@@ -367,23 +384,6 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
     for (std::size_t id = 0; id < out.parts.size(); ++id) {
       if (all_pts[id].size() > 4096) all_pts[id] = ConvexHull(all_pts[id]);
     }
-  }
-  // A ragged top layer (edge voxels that no view carved) should not lift the
-  // top: it is the highest slice holding half the part's largest cross-section.
-  std::vector<std::vector<int>> area(out.parts.size(), std::vector<int>(nz, 0));
-  for (int k = 0; k < nz; ++k) {
-    for (std::size_t c = 0; c < slice; ++c) {
-      int ob = owner[k * slice + c];
-      if (ob < 0) continue;
-      while (remap[ob] >= 0) ob = remap[ob];
-      if (remap[ob] != -2) ++area[final_id[ob]][k];
-    }
-  }
-  for (std::size_t id = 0; id < out.parts.size(); ++id) {
-    const int biggest = *std::max_element(area[id].begin(), area[id].end());
-    int k = k_max[id];
-    while (k > k_min[id] && 2 * area[id][k] < biggest) --k;
-    k_max[id] = k;
   }
   for (std::size_t id = 0; id < out.parts.size(); ++id) {
     Part& p = out.parts[id];

@@ -1,0 +1,90 @@
+// hvd: the Haptic Vision daemon (../shared/spec/commands.md).
+//   hvd [--scene FILE] [--domain N] [--store PATH] [--config FILE] [--log-level LEVEL]
+//   hvd --scene FILE --once scan
+// This build runs jobs once (--once): the emulators on the scene, the job,
+// the hv-model/1 JSON on stdout, progress on stderr. The DDS service arrives
+// with the daemon issue; until then `hvd` without --once says so and exits 1.
+
+#include <cstdio>
+
+#include <unistd.h>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "devices/rig/emulated_rig.h"
+#include "devices/scene/scene_json.h"
+#include "server/jobs/scan_job.h"
+#include "solver/core/format_error.h"
+#include "solver/model/model_json.h"
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailed = 1;
+constexpr int kExitInvalid = 2;
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"hvd: the Haptic Vision daemon"};
+  std::string scene_file, once, store, config, log_level = "info";
+  int domain = 0;
+  app.add_option("--scene", scene_file,
+                 "hv-scene/1 file the emulators act on (default: the built-in scene)");
+  app.add_option("--once", once, "run one job without DDS and print the model")
+      ->check(CLI::IsMember({"scan", "explore"}));
+  app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--store", store, "where models persist");
+  app.add_option("--config", config, "configuration file");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitInvalid;
+  }
+
+  hv::scene::Scene scene;
+  try {
+    scene = scene_file.empty() ? hv::scene::DefaultScene() : hv::scene::LoadSceneFile(scene_file);
+  } catch (const hv::FormatError& e) {
+    std::cerr << e.what() << "\n";
+    return kExitInvalid;
+  }
+  if (once.empty()) {
+    std::cerr << "hvd: the DDS service is not built yet; run a job with --once scan\n";
+    return kExitFailed;
+  }
+  if (once == "explore") {
+    std::cerr << "hvd: --once explore needs the push-and-learn stage, which is not built yet; "
+                 "--once scan works\n";
+    return kExitFailed;
+  }
+
+  hv::devices::EmulatedRig rig(scene);
+  // Progress on stderr: a bar on a terminal, plain lines otherwise.
+  const bool tty = isatty(fileno(stderr));
+  auto progress = [tty](double f, const std::string& stage) {
+    if (tty) {
+      const int filled = static_cast<int>(20 * f);
+      std::fprintf(stderr, "\r[%s%s] %3.0f%% %-60s%s", std::string(filled, '#').c_str(),
+                   std::string(20 - filled, ' ').c_str(), 100 * f, stage.c_str(),
+                   f >= 1.0 ? "\n" : "");
+    } else {
+      std::fprintf(stderr, "[scan] %3.0f%% %s\n", 100 * f, stage.c_str());
+    }
+  };
+  const auto out = hv::jobs::RunScan({rig.range_sensor(), rig.camera(), rig.manipulator()},
+                                     scene.name, {}, progress);
+  if (!out.ok()) {
+    std::cerr << "hvd: " << out.error << "\n";
+    return kExitFailed;
+  }
+  std::cout << hv::model::ModelToJsonText(out.value->model);
+  return kExitOk;
+}

@@ -1,0 +1,78 @@
+#include "solver/observe/marks.h"
+
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+namespace hv::observe {
+
+bool MarkOptions::IsValid(std::string* why) const {
+  auto bad = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (!(mark_diameter_m > 0)) return bad("mark_diameter_m must be > 0");
+  if (!(min_contrast_dn > 0 && min_contrast_dn < 255))
+    return bad("min_contrast_dn must be in (0, 255)");
+  if (!(area_tolerance > 0 && area_tolerance < 1)) return bad("area_tolerance must be in (0, 1)");
+  return true;
+}
+
+std::vector<DetectedMark> DetectMarks(const CameraFrame& f, double depth_m, const MarkOptions& o) {
+  std::vector<DetectedMark> out;
+  const int w = f.intrinsics.width, h = f.intrinsics.height;
+  if (w <= 0 || h <= 0 || f.grey.size() != static_cast<std::size_t>(w) * h || !(depth_m > 0) ||
+      !o.IsValid(nullptr)) {
+    return out;
+  }
+  const cv::Mat img(h, w, CV_8UC1, const_cast<std::uint8_t*>(f.grey.data()));
+  const double radius_px = 0.5 * o.mark_diameter_m * f.intrinsics.fx / depth_m;
+  const double expected_area = M_PI * radius_px * radius_px;
+  // Surroundings: a median over a window a few marks wide removes the marks
+  // themselves, so "darker than the surface around it" is a local test.
+  const int window = 2 * static_cast<int>(std::ceil(3 * radius_px)) + 1;
+  cv::Mat background;
+  cv::medianBlur(img, background, std::max(3, std::min(window, 255) | 1));
+  cv::Mat contrast;
+  cv::subtract(background, img, contrast, cv::noArray(), CV_16S);
+  cv::Mat mask = contrast > o.min_contrast_dn;
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  for (int c = 1; c < n; ++c) {
+    const double area = stats.at<int>(c, cv::CC_STAT_AREA);
+    if (area < (1 - o.area_tolerance) * expected_area ||
+        area > (1 + o.area_tolerance) * expected_area)
+      continue;
+    const int bw = stats.at<int>(c, cv::CC_STAT_WIDTH), bh = stats.at<int>(c, cv::CC_STAT_HEIGHT);
+    if (bw > 2 * bh || bh > 2 * bw) continue;  // round, not a stripe
+    // Darkness-weighted centroid over the blob and a one-pixel rim, for the
+    // anti-aliased edge.
+    const int x0 = std::max(0, stats.at<int>(c, cv::CC_STAT_LEFT) - 2),
+              y0 = std::max(0, stats.at<int>(c, cv::CC_STAT_TOP) - 2);
+    const int x1 = std::min(w - 1, x0 + bw + 4), y1 = std::min(h - 1, y0 + bh + 4);
+    double sw = 0, su = 0, sv = 0;
+    for (int v = y0; v <= y1; ++v) {
+      for (int u = x0; u <= x1; ++u) {
+        const double d = contrast.at<short>(v, u);
+        if (d <= 0.25 * o.min_contrast_dn) continue;
+        sw += d;
+        su += d * (u + 0.5);
+        sv += d * (v + 0.5);
+      }
+    }
+    if (sw <= 0) continue;
+    out.push_back({{su / sw, sv / sw}, area});
+  }
+  return out;
+}
+
+Eigen::Vector3d PixelOnPlane(const CameraFrame& f, const Eigen::Vector2d& px, double height_m) {
+  const Eigen::Vector3d ray_c((px.x() - f.intrinsics.cx) / f.intrinsics.fx,
+                              (px.y() - f.intrinsics.cy) / f.intrinsics.fy, 1.0);
+  const Eigen::Vector3d o = f.world_T_camera.translation();
+  const Eigen::Vector3d d = f.world_T_camera.linear() * ray_c;
+  const double t = (height_m - o.z()) / d.z();
+  return o + t * d;
+}
+
+}  // namespace hv::observe

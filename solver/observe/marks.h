@@ -1,0 +1,38 @@
+#pragma once
+// Marks in camera frames: dark round blobs found with OpenCV at sub-pixel
+// accuracy (darkness-weighted centroids), and their world positions on a
+// known horizontal plane.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "solver/core/sensor_data.h"
+
+namespace hv::observe {
+
+struct MarkOptions {
+  double mark_diameter_m = 0.005;  ///< the paper's 5 mm marks
+  double min_contrast_dn = 40.0;   ///< darker than the surrounding surface by at least this
+  double area_tolerance =
+      0.6;  ///< blob area within (1 -/+ this) of the expected at the camera's distance
+  bool IsValid(std::string* why) const;
+};
+
+struct DetectedMark {
+  Eigen::Vector2d pixel =
+      Eigen::Vector2d::Zero();  ///< continuous coordinates (pixel centres at +0.5)
+  double area_px = 0.0;
+};
+
+/// Every mark in the frame. `expected_depth_m` is the typical distance from
+/// the camera to the tops (sets the expected mark size in pixels).
+std::vector<DetectedMark> DetectMarks(const CameraFrame& frame, double expected_depth_m,
+                                      const MarkOptions& options = {});
+
+/// Where the ray through `pixel` meets the horizontal plane z = `height_m`.
+Eigen::Vector3d PixelOnPlane(const CameraFrame& frame, const Eigen::Vector2d& pixel,
+                             double height_m);
+
+}  // namespace hv::observe
