@@ -40,3 +40,9 @@ hv_test(camera_test SOURCES unit/camera_test.cc LIBS hv_camera hv_scene)
 hv_test(rig_test SOURCES unit/rig_test.cc LIBS hv_rig hv_scene)
 hv_test(carve_test SOURCES unit/carve_test.cc LIBS hv_scan hv_rig hv_test_support)
 hv_test(scan_test SOURCES unit/scan_test.cc LIBS hv_jobs hv_test_support)
+
+# Accuracy evaluation: a program that prints its figures (hveval scan).
+add_executable(hveval eval/hveval.cc)
+target_link_libraries(hveval PRIVATE hv_jobs hv_test_support)
+target_compile_definitions(hveval PRIVATE HV_SHARED_DIR="${HV_SHARED_DIR}")
+hv_project_target(hveval)

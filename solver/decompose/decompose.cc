@@ -313,8 +313,19 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
     if (remap[ob] != -1) continue;
     final_id[ob] = static_cast<int>(out.parts.size());
     Part p;
-    int par = objects[ob].parent;
-    while (par >= 0 && remap[par] != -1) par = remap[par] >= 0 ? remap[par] : -1;
+    // The carrier: the first kept object down the chain of original
+    // carriers. A carrier merged into this object or into one created after
+    // it (possibly something it carries) does not count: parents are always
+    // created before their children, which keeps the support arcs a tree.
+    int par = -1;
+    for (int up = objects[ob].parent; up >= 0; up = objects[up].parent) {
+      int r = up;
+      while (r >= 0 && remap[r] >= 0) r = remap[r];
+      if (r >= 0 && remap[r] == -1 && r < ob) {
+        par = r;
+        break;
+      }
+    }
     p.parent = par >= 0 ? final_id[par] : -1;
     out.parts.push_back(p);
   }
