@@ -5,14 +5,14 @@
 #   scan/ the initial graph (hv_scan)
 add_subdirectory(core)
 
-add_library(hv_model model/model.cc model/model_json.cc)
+add_library(hv_model model/model.cc model/model_json.cc model/model_dot.cc)
 target_link_libraries(hv_model PUBLIC hv_core)
 hv_project_target(hv_model)
 
 # The scan: viewpoints, carving, decomposition into the initial graph.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(hv_scan observe/viewpoints.cc observe/marks.cc carve/volume.cc decompose/decompose.cc
-                    scan/initial_model.cc)
+                    scan/initial_model.cc scan/pictures.cc)
 target_link_libraries(hv_scan PUBLIC hv_model PRIVATE ${OpenCV_LIBS})
 target_include_directories(hv_scan SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 hv_project_target(hv_scan)

@@ -6,6 +6,7 @@
 // with the daemon issue; until then `hvd` without --once says so and exits 1.
 
 #include <cstdio>
+#include <filesystem>
 
 #include <unistd.h>
 #include <iostream>
@@ -18,6 +19,7 @@
 #include "server/jobs/scan_job.h"
 #include "solver/core/format_error.h"
 #include "solver/model/model_json.h"
+#include "solver/scan/pictures.h"
 
 namespace {
 
@@ -35,6 +37,9 @@ int main(int argc, char** argv) {
                  "hv-scene/1 file the emulators act on (default: the built-in scene)");
   app.add_option("--once", once, "run one job without DDS and print the model")
       ->check(CLI::IsMember({"scan", "explore"}));
+  std::string pictures;
+  app.add_option("--pictures", pictures,
+                 "with --once scan: write volume slices and the graph (DOT, SVG, PNG) into DIR");
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--store", store, "where models persist");
   app.add_option("--config", config, "configuration file");
@@ -84,6 +89,19 @@ int main(int argc, char** argv) {
   if (!out.ok()) {
     std::cerr << "hvd: " << out.error << "\n";
     return kExitFailed;
+  }
+  if (!pictures.empty()) {
+    try {
+      std::filesystem::create_directories(pictures);
+      const std::string slices = (std::filesystem::path(pictures) / "volume-slices.png").string();
+      hv::scan::WriteVolumeSlices(out.value->volume, slices);
+      std::cerr << "hvd: wrote " << slices << "\n";
+      for (const auto& f : hv::scan::WriteGraphPictures(out.value->model, pictures))
+        std::cerr << "hvd: wrote " << f << "\n";
+    } catch (const std::exception& e) {
+      std::cerr << "hvd: " << e.what() << "\n";
+      return kExitFailed;
+    }
   }
   std::cout << hv::model::ModelToJsonText(out.value->model);
   return kExitOk;

@@ -10,10 +10,15 @@
 #include <string>
 #include <vector>
 
+#include <octomap/octomap.h>
+
 #include "devices/camera/camera.h"
 #include "devices/physics/tabletop_physics.h"
 #include "devices/range_sensor/range_sensor.h"
+#include "devices/rig/emulated_rig.h"
 #include "devices/scene/scene_json.h"
+#include "solver/carve/volume.h"
+#include "solver/observe/viewpoints.h"
 
 namespace {
 
@@ -114,11 +119,66 @@ int Push(bool quick) {
   return 0;
 }
 
+int Carve(bool quick) {
+  const hv::scene::Scene scene = Desk();
+  hv::devices::EmulatedRig rig(scene);
+  // The same five views the scan takes.
+  std::vector<hv::RangeImage> views;
+  views.push_back(*rig.range_sensor().Capture(hv::LookAt({0, 0, 0.8}, {0, 0, 0})).value);
+  const auto plan = hv::observe::PlanViewpoints(views[0]);
+  if (!plan.ok()) return 1;
+  for (const auto& pose : plan.value->sides)
+    views.push_back(*rig.range_sensor().Capture(pose).value);
+  std::vector<const hv::RangeImage*> ptrs;
+  for (const auto& v : views) ptrs.push_back(&v);
+  const hv::carve::VolumeOptions options;
+
+  const int rounds = quick ? 3 : 10;
+  std::vector<double> ours;
+  std::size_t memory = 0, body = 0;
+  for (int r = 0; r < rounds; ++r) {
+    const auto t0 = Clock::now();
+    const auto vol = hv::carve::CarveVolume(ptrs, options);
+    ours.push_back(1e3 * Seconds(t0, Clock::now()));
+    if (!vol.ok()) return 1;
+    memory = vol.value->memory_bytes();
+    body =
+        vol.value->Count(hv::carve::Label::kBody) + vol.value->Count(hv::carve::Label::kConvexEdge);
+  }
+  // OctoMap: each view's returns as a point cloud from its sensor origin,
+  // with ray casting of the free space, at the same resolution.
+  const auto t0 = Clock::now();
+  octomap::OcTree tree(options.voxel_m);
+  std::size_t points = 0;
+  for (const auto& v : views) {
+    octomap::Pointcloud cloud;
+    for (int row = 0; row < v.intrinsics.height; ++row)
+      for (int u = 0; u < v.intrinsics.width; ++u)
+        if (v.HasReturn(u, row)) {
+          const Eigen::Vector3d p = v.WorldPoint(u, row);
+          cloud.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                          static_cast<float>(p.z()));
+        }
+    points += cloud.size();
+    const Eigen::Vector3d o = v.world_T_sensor.translation();
+    tree.insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()));
+  }
+  const double octomap_ms = 1e3 * Seconds(t0, Clock::now());
+  const double carve_ms = Percentile(ours, 0.5);
+  std::printf("carve_views=%zu carve_points=%zu voxel_mm=%.3f\n", views.size(), points,
+              1e3 * options.voxel_m);
+  std::printf("carve_body_voxels=%zu carve_memory_bytes=%zu\n", body, memory);
+  std::printf("octomap_nodes=%zu octomap_memory_bytes=%zu\n", tree.size(), tree.memoryUsage());
+  std::printf("carve_ms=%.2f\noctomap_ms=%.1f\n", carve_ms, octomap_ms);
+  std::printf("carve_vs_octomap=%.1f\n", octomap_ms / carve_ms);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: hvbench capture|push [--quick]\n");
+    std::fprintf(stderr, "usage: hvbench capture|push|carve [--quick]\n");
     return 2;
   }
   const std::string what = argv[1];
@@ -126,10 +186,11 @@ int main(int argc, char** argv) {
   try {
     if (what == "capture") return Capture(quick);
     if (what == "push") return Push(quick);
+    if (what == "carve") return Carve(quick);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hvbench: %s\n", e.what());
     return 1;
   }
-  std::fprintf(stderr, "hvbench: unknown benchmark \"%s\" (capture, push)\n", what.c_str());
+  std::fprintf(stderr, "hvbench: unknown benchmark \"%s\" (capture, push, carve)\n", what.c_str());
   return 2;
 }

@@ -1,0 +1,75 @@
+// hvd --once scan against the command-line contract.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "solver/model/model_json.h"
+#include "tests/support/process.h"
+
+namespace hv {
+namespace {
+
+namespace fs = std::filesystem;
+using hv::testing::BinPath;
+using hv::testing::RunCommand;
+
+TEST(HvdOnceTest, ScanPrintsAValidIncompleteModelAndProgress) {
+  const fs::path scene = fs::path(HV_SHARED_DIR) / "scenes" / "cup-and-saucer.json";
+  if (!fs::exists(scene)) GTEST_SKIP();
+  const fs::path pics = fs::temp_directory_path() / ("hvd_pics_" + std::to_string(::getpid()));
+  const auto r = RunCommand(
+      {BinPath("hvd"), "--scene", scene.string(), "--once", "scan", "--pictures", pics.string()},
+      60);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const model::Model m = model::ParseModel(r.out, "stdout");
+  EXPECT_EQ(m.scene, "cup-and-saucer");
+  EXPECT_FALSE(m.complete);
+  EXPECT_EQ(m.nodes.size(), 4u);  // FL, FREE, saucer, cup
+  EXPECT_NE(r.err.find("[scan] 100% scan done: 2 objects"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(pics / "volume-slices.png"));
+  EXPECT_TRUE(fs::exists(pics / "graph.dot"));
+  fs::remove_all(pics);
+}
+
+TEST(HvdOnceTest, DefaultSceneRunsWithoutArguments) {
+  const auto r = RunCommand({BinPath("hvd"), "--once", "scan"}, 60);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(model::ParseModel(r.out, "stdout").scene, "default");
+}
+
+TEST(HvdOnceTest, BadSceneIsExit2NamingTheFile) {
+  const fs::path bad = fs::path(HV_TEST_DATA_DIR) / "bad-scenes" / "overlap.json";
+  const auto r = RunCommand({BinPath("hvd"), "--scene", bad.string(), "--once", "scan"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err.rfind(bad.string() + ": /objects/2/pose: ", 0), 0u) << r.err;
+  EXPECT_EQ(r.out, "");
+}
+
+TEST(HvdOnceTest, AFailingDeviceIsExit1WithTheReason) {
+  const fs::path dir = fs::temp_directory_path() / ("hvd_fault_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path f = dir / "timeout.json";
+  std::ofstream(f)
+      << R"({"format": "hv-scene/1", "name": "timeout", "floor": {"size": [0.6, 0.6], "friction": 0.5},
+    "objects": [{"id": "b", "shape": {"type": "box", "size": [0.1, 0.1, 0.05]}, "on": "floor",
+                 "pose": {"x": 0, "y": 0}, "mass": 1}],
+    "devices": {"faults": {"timeout": ["camera"]}}})";
+  const auto r = RunCommand({BinPath("hvd"), "--scene", f.string(), "--once", "scan"}, 60);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("hvd: scan: camera: camera: no frame within the timeout"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.out, "") << "no model presented when the scan failed";
+  fs::remove_all(dir);
+}
+
+TEST(HvdOnceTest, UnbuiltModesSayWhatIsMissing) {
+  const auto explore = RunCommand({BinPath("hvd"), "--once", "explore"});
+  EXPECT_EQ(explore.exit_code, 1);
+  EXPECT_NE(explore.err.find("not built yet"), std::string::npos);
+  EXPECT_EQ(RunCommand({BinPath("hvd"), "--once", "dance"}).exit_code, 2);
+}
+
+}  // namespace
+}  // namespace hv
