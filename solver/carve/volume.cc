@@ -9,13 +9,14 @@ namespace {
 
 // Per-voxel evidence gathered over the views: bit 0, a ray passed through;
 // bit 1, the top view saw it at or behind a surface; bits 2-7, how many other
-// views did.
+// views did (kept for pictures and diagnostics).
 constexpr std::uint8_t kSeenFree = 1;
 constexpr std::uint8_t kBehindTop = 2;
 constexpr std::uint8_t kBehindOtherUnit = 4;
-// Without the top view, a voxel must be hidden from two side views to count
-// as body: one side view alone hides the whole strip behind an object.
-constexpr int kSideViewsForBody = 2;
+// Only the top view bounds the body. Side views alone would make ghosts of
+// the strips they cannot see behind objects wherever the top view has no
+// return (beyond the table's edge).
+constexpr int kNeighboursToFill = 6;  // of 8: a dropout hole the top view's surroundings close
 
 struct PreparedView {
   const RangeImage* image;
@@ -134,6 +135,26 @@ Result<Volume> CarveVolume(const std::vector<const RangeImage*>& views, const Vo
     }
     prepared.push_back(std::move(pv));
   }
+  // The top view's isolated dropouts (a pixel without return amid returns)
+  // take the median depth of their neighbours, for the body bound only, so a
+  // few percent of dropout does not riddle the objects with unknown columns.
+  RangeImage top_filled = *views[0];
+  {
+    const auto& in = top_filled.intrinsics;
+    for (int v = 1; v + 1 < in.height; ++v) {
+      for (int u = 1; u + 1 < in.width; ++u) {
+        if (views[0]->HasReturn(u, v)) continue;
+        std::vector<float> around;
+        for (int dv = -1; dv <= 1; ++dv)
+          for (int du = -1; du <= 1; ++du)
+            if ((du || dv) && views[0]->HasReturn(u + du, v + dv))
+              around.push_back(views[0]->At(u + du, v + dv));
+        if (static_cast<int>(around.size()) < kNeighboursToFill) continue;
+        std::nth_element(around.begin(), around.begin() + around.size() / 2, around.end());
+        top_filled.depth_m[static_cast<std::size_t>(v) * in.width + u] = around[around.size() / 2];
+      }
+    }
+  }
   if (returns == 0) return R::Fail("carve: no view has a single valid pixel");
 
   const int nx = static_cast<int>(std::ceil(o.workspace_m.x() / s - 1e-9));
@@ -171,7 +192,12 @@ Result<Volume> CarveVolume(const std::vector<const RangeImage*>& views, const Vo
             if (uc < 0 || vc < 0 || uc >= in.width || vc >= in.height) continue;
             const std::size_t px =
                 static_cast<std::size_t>(vc) * in.width + static_cast<std::size_t>(uc);
-            const double d = pv.image->depth_m[px];
+            double d = pv.image->depth_m[px];
+            if (d <= 0 && view == 0 && top_filled.depth_m[px] > 0) {
+              // A filled hole: it may bound the body, never carve.
+              if (p.z() >= top_filled.depth_m[px] - band) evidence[idx] |= kBehindTop;
+              continue;
+            }
             if (d <= 0) continue;  // no return: this view says nothing here
             // Rays that end on the floor cross free space all the way down.
             const double margin = pv.floor_hit[px] ? 0.0 : band;
@@ -199,7 +225,7 @@ Result<Volume> CarveVolume(const std::vector<const RangeImage*>& views, const Vo
   std::vector<Label>& labels = vol.mutable_labels();
   for (std::size_t n = 0; n < evidence.size(); ++n) {
     const std::uint8_t e = evidence[n];
-    const bool body = (e & kBehindTop) || (e >> 2) >= kSideViewsForBody;
+    const bool body = (e & kBehindTop) != 0;
     labels[n] = e & kSeenFree ? Label::kFree : body ? Label::kBody : Label::kUnknown;
   }
   LabelEdges(&vol);

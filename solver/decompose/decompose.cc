@@ -12,6 +12,7 @@ constexpr double kContinuationShare =
     0.98;                                  // share of cells within the band for "the same outline"
 constexpr double kBridgeShare = 0.1;       // a second object under this share of a cross-section
 constexpr int kConcaveCellsForPlane = 10;  // concave edge cells that make a contact plane
+constexpr int kFlushBandVoxels = 1;        // "flush with the outline below": within one voxel
 
 double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
@@ -229,7 +230,7 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
           // flush against its outline.
           SliceMask outside = b_mask;
           for (auto& x : outside.in) x = !x;
-          const SliceMask near_outside = Dilate(outside, o.outline_band_voxels);
+          const SliceMask near_outside = Dilate(outside, kFlushBandVoxels);
           int boundary = 0, flush = 0;
           for (int c : cells) {
             const int ci = c % nx, cj = c / nx;
