@@ -339,15 +339,22 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
   std::vector<Eigen::Vector3d> sum(out.parts.size(), Eigen::Vector3d::Zero());
   std::vector<Eigen::Vector3d> lo(out.parts.size(), Eigen::Vector3d::Constant(INFINITY)),
       hi(out.parts.size(), Eigen::Vector3d::Constant(-INFINITY));
+  // The final part of every voxel (-1: none), resolved once.
+  std::vector<int> part_of(owner.size(), -1);
+  for (std::size_t n = 0; n < owner.size(); ++n) {
+    int ob = owner[n];
+    if (ob < 0) continue;
+    while (remap[ob] >= 0) ob = remap[ob];
+    if (remap[ob] != -2) part_of[n] = final_id[ob];
+  }
+  std::vector<std::vector<int>> area(out.parts.size(), std::vector<int>(nz, 0));
   for (int k = 0; k < nz; ++k) {
     for (std::size_t c = 0; c < slice; ++c) {
-      int ob = owner[k * slice + c];
-      if (ob < 0) continue;
-      while (remap[ob] >= 0) ob = remap[ob];
-      if (remap[ob] == -2) continue;
-      const int id = final_id[ob];
+      const int id = part_of[k * slice + c];
+      if (id < 0) continue;
       const int i = static_cast<int>(c) % nx, j = static_cast<int>(c) / nx;
       const Eigen::Vector3d ctr = vol.Centre(i, j, k);
+      ++area[id][k];
       Part& p = out.parts[id];
       ++p.voxels;
       sum[id] += ctr;
@@ -359,15 +366,6 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
   }
   // A ragged top layer (edge voxels that no view carved) should not lift the
   // top: it is the highest slice holding half the part's largest cross-section.
-  std::vector<std::vector<int>> area(out.parts.size(), std::vector<int>(nz, 0));
-  for (int k = 0; k < nz; ++k) {
-    for (std::size_t c = 0; c < slice; ++c) {
-      int ob = owner[k * slice + c];
-      if (ob < 0) continue;
-      while (remap[ob] >= 0) ob = remap[ob];
-      if (remap[ob] != -2) ++area[final_id[ob]][k];
-    }
-  }
   for (std::size_t id = 0; id < out.parts.size(); ++id) {
     const int biggest = *std::max_element(area[id].begin(), area[id].end());
     int k = k_max[id];
@@ -377,11 +375,8 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
   // Outlines: the cell corners of each object's columns, lowest and highest slices.
   for (int k = 0; k < nz; ++k) {
     for (std::size_t c = 0; c < slice; ++c) {
-      int ob = owner[k * slice + c];
-      if (ob < 0) continue;
-      while (remap[ob] >= 0) ob = remap[ob];
-      if (remap[ob] == -2) continue;
-      const int id = final_id[ob];
+      const int id = part_of[k * slice + c];
+      if (id < 0) continue;
       const int i = static_cast<int>(c) % nx, j = static_cast<int>(c) / nx;
       const Eigen::Vector2d ctr = vol.Centre(i, j, k).head<2>();
       for (const Eigen::Vector2d& corner : {Eigen::Vector2d(-1, -1), Eigen::Vector2d(1, -1),

@@ -12,6 +12,7 @@
 
 #include "devices/io/images.h"
 #include "tests/support/random_scene.h"
+#include "tests/support/truth.h"
 
 namespace hv::devices {
 namespace {
@@ -33,18 +34,7 @@ scene::Scene SingleBlock(double noise_m, double dropout) {
   return s;
 }
 
-// Signed distance from p to an upright solid (negative inside).
-double SignedDistance(const world::Solid& s, const Eigen::Vector3d& p_world) {
-  const Eigen::Vector3d p = s.world_T_body.inverse() * p_world;
-  if (s.shape.type == scene::Shape::Type::kBox) {
-    const Eigen::Vector3d c(0, 0, s.shape.box_size.z() / 2);
-    const Eigen::Vector3d q = (p - c).cwiseAbs() - s.shape.box_size / 2;
-    return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
-  }
-  const double h = s.shape.cylinder_height;
-  const Eigen::Vector2d q(p.head<2>().norm() - s.shape.radius, std::abs(p.z() - h / 2) - h / 2);
-  return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
-}
+using hv::testing::SignedDistanceToSolid;
 
 TEST(RayCastTest, HitsLieOnSurfacesAndNothingIsCrossedBefore) {
   std::mt19937_64 rng(9);
@@ -58,20 +48,20 @@ TEST(RayCastTest, HitsLieOnSurfacesAndNothingIsCrossedBefore) {
       const Eigen::Vector3d target(u(rng) * 0.2, u(rng) * 0.2, std::abs(u(rng)) * 0.05);
       const Eigen::Vector3d dir = (target - origin).normalized();
       bool inside = false;
-      for (const auto& s : w.solids) inside = inside || SignedDistance(s, origin) < 0;
+      for (const auto& s : w.solids) inside = inside || SignedDistanceToSolid(s, origin) < 0;
       if (inside) continue;
       const auto hit = caster.Cast(origin, dir);
       if (!hit) continue;
       ++hits;
       const Eigen::Vector3d p = origin + hit->distance * dir;
       if (hit->solid >= 0) {
-        EXPECT_NEAR(SignedDistance(w.solids[hit->solid], p), 0.0, 1e-9);
+        EXPECT_NEAR(SignedDistanceToSolid(w.solids[hit->solid], p), 0.0, 1e-9);
       } else {
         EXPECT_NEAR(p.z(), 0.0, 1e-12);
       }
       // Just short of the hit, the ray is outside every solid.
       const Eigen::Vector3d before = origin + (hit->distance - 1e-6) * dir;
-      for (const auto& s : w.solids) EXPECT_GT(SignedDistance(s, before), 0.0);
+      for (const auto& s : w.solids) EXPECT_GT(SignedDistanceToSolid(s, before), 0.0);
     }
   }
   EXPECT_GT(hits, 4000);
@@ -93,7 +83,7 @@ TEST(RangeSensorTest, NoiseFreeTopViewMeasuresTheGeometry) {
     for (int u = 0; u < img.intrinsics.width; ++u) {
       if (!img.HasReturn(u, v)) continue;
       const Eigen::Vector3d p = img.WorldPoint(u, v);
-      const double d = std::min(std::abs(p.z()), std::abs(SignedDistance(w.solids[0], p)));
+      const double d = std::min(std::abs(p.z()), std::abs(SignedDistanceToSolid(w.solids[0], p)));
       ASSERT_LT(d, kQuantumM) << "pixel " << u << "," << v << " at " << p.transpose();
     }
   }
