@@ -6,8 +6,8 @@ target_link_libraries(hv_dds PUBLIC hv_idl hv_model CycloneDDS::ddsc)
 hv_project_target(hv_dds)
 
 # jobs/: the pipeline driven on the device interfaces (hv_jobs).
-add_library(hv_jobs jobs/scan_job.cc)
-target_link_libraries(hv_jobs PUBLIC hv_scan hv_rig)
+add_library(hv_jobs jobs/scan_job.cc jobs/explore_job.cc)
+target_link_libraries(hv_jobs PUBLIC hv_learn hv_rig)
 hv_project_target(hv_jobs)
 
 add_executable(hvd hvd/main.cc)

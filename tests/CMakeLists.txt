@@ -15,7 +15,7 @@ function(hv_test name)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST)
 endfunction()
 
-add_library(hv_test_support support/process.cc support/random_scene.cc support/sample_model.cc support/truth.cc support/scan_eval.cc)
+add_library(hv_test_support support/process.cc support/random_scene.cc support/sample_model.cc support/truth.cc support/scan_eval.cc support/explore_eval.cc)
 target_link_libraries(hv_test_support PUBLIC hv_scene hv_model hv_devices hv_scan)
 target_compile_definitions(hv_test_support PRIVATE HV_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 hv_project_target(hv_test_support)

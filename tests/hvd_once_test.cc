@@ -1,4 +1,4 @@
-// hvd --once scan against the command-line contract.
+// hvd --once scan|explore against the command-line contract.
 #include <filesystem>
 #include <fstream>
 
@@ -64,10 +64,25 @@ TEST(HvdOnceTest, AFailingDeviceIsExit1WithTheReason) {
   fs::remove_all(dir);
 }
 
-TEST(HvdOnceTest, UnbuiltModesSayWhatIsMissing) {
-  const auto explore = RunCommand({BinPath("hvd"), "--once", "explore"});
-  EXPECT_EQ(explore.exit_code, 1);
-  EXPECT_NE(explore.err.find("not built yet"), std::string::npos);
+TEST(HvdOnceTest, ExploreOfTheDefaultSceneSettlesEveryArc) {
+  // The default scene: a free saucer carrying a cup on an axis, and a free block.
+  const auto r = RunCommand({BinPath("hvd"), "--once", "explore"}, 120);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const model::Model m = model::ParseModel(r.out, "stdout");
+  EXPECT_TRUE(m.complete) << r.out;
+  int axis = 0, free = 0;
+  for (const auto& a : m.arcs) {
+    if (a.kind != model::ArcKind::kSupport) continue;
+    EXPECT_FALSE(a.pushes.empty()) << a.child << " settled without a push";
+    axis += a.constraint.type == ConstraintType::kAxis && a.parent != model::kFloorId;
+    free += a.constraint.type == ConstraintType::kFree && a.parent == model::kFloorId;
+  }
+  EXPECT_EQ(axis, 1) << r.out;
+  EXPECT_EQ(free, 2) << r.out;
+  EXPECT_NE(r.err.find("[explore] 100% explore done"), std::string::npos) << r.err;
+}
+
+TEST(HvdOnceTest, UnknownModeIsExit2) {
   EXPECT_EQ(RunCommand({BinPath("hvd"), "--once", "dance"}).exit_code, 2);
 }
 

@@ -117,6 +117,7 @@ void ToIdl(const model::Model& m, IdlModel* out) {
     o.constraint.limits_x = Iv(k.limits_x);
     o.constraint.limits_y = Iv(k.limits_y);
     o.constraint.reason = Str(k.reason.value_or(""));
+    o.constraint.friction_weight_n = Opt(k.friction_weight_n);
     o.contact_height = Opt(a.contact_height);
     PolyToIdl(a.contact_polygon, &o.contact_polygon);
     o.has_free_space = a.free_space.has_value();
@@ -188,6 +189,7 @@ model::Model FromIdl(const hv_msg_Model& msg, const std::string& source) {
     k.limits_y = Iv(o.constraint.limits_y);
     const std::string reason = Str(o.constraint.reason);
     if (!reason.empty()) k.reason = reason;
+    k.friction_weight_n = Opt(o.constraint.friction_weight_n);
     a.contact_height = Opt(o.contact_height);
     a.contact_polygon = PolyFromIdl(o.contact_polygon);
     if (o.has_free_space) a.free_space = PolyFromIdl(o.free_space);

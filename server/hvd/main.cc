@@ -16,6 +16,7 @@
 
 #include "devices/rig/emulated_rig.h"
 #include "devices/scene/scene_json.h"
+#include "server/jobs/explore_job.h"
 #include "server/jobs/scan_job.h"
 #include "solver/core/format_error.h"
 #include "solver/model/model_json.h"
@@ -39,7 +40,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"scan", "explore"}));
   std::string pictures;
   app.add_option("--pictures", pictures,
-                 "with --once scan: write volume slices and the graph (DOT, SVG, PNG) into DIR");
+                 "with --once: write pictures into DIR (scan: volume slices; both: the graph as "
+                 "DOT, SVG, PNG; explore: one camera frame per push with the tracked marks)");
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--store", store, "where models persist");
   app.add_option("--config", config, "configuration file");
@@ -65,27 +67,47 @@ int main(int argc, char** argv) {
     std::cerr << "hvd: the DDS service is not built yet; run a job with --once scan\n";
     return kExitFailed;
   }
-  if (once == "explore") {
-    std::cerr << "hvd: --once explore needs the push-and-learn stage, which is not built yet; "
-                 "--once scan works\n";
-    return kExitFailed;
-  }
 
   hv::devices::EmulatedRig rig(scene);
   // Progress on stderr: a bar on a terminal, plain lines otherwise.
   const bool tty = isatty(fileno(stderr));
-  auto progress = [tty](double f, const std::string& stage) {
+  const std::string tag = "[" + once + "]";
+  auto progress = [tty, &tag](double f, const std::string& stage) {
     if (tty) {
       const int filled = static_cast<int>(20 * f);
       std::fprintf(stderr, "\r[%s%s] %3.0f%% %-60s%s", std::string(filled, '#').c_str(),
                    std::string(20 - filled, ' ').c_str(), 100 * f, stage.c_str(),
                    f >= 1.0 ? "\n" : "");
     } else {
-      std::fprintf(stderr, "[scan] %3.0f%% %s\n", 100 * f, stage.c_str());
+      std::fprintf(stderr, "%s %3.0f%% %s\n", tag.c_str(), 100 * f, stage.c_str());
     }
   };
-  const auto out = hv::jobs::RunScan({rig.range_sensor(), rig.camera(), rig.manipulator()},
-                                     scene.name, {}, progress);
+  const hv::jobs::Devices devices{rig.range_sensor(), rig.camera(), rig.manipulator()};
+  if (once == "explore") {
+    const auto explored =
+        hv::jobs::RunExplore(devices, scene.name, {}, progress, !pictures.empty());
+    if (!explored.ok()) {
+      std::cerr << "hvd: " << explored.error << "\n";
+      return kExitFailed;
+    }
+    for (const auto& p : explored.value->pushes)
+      std::cerr << "hvd: pushed " << p.object << ": " << p.outcome << "\n";
+    if (!pictures.empty()) {
+      try {
+        std::filesystem::create_directories(pictures);
+        for (const auto& f : hv::scan::WriteGraphPictures(explored.value->model, pictures))
+          std::cerr << "hvd: wrote " << f << "\n";
+        for (const auto& f : hv::jobs::WritePushPictures(*explored.value, pictures))
+          std::cerr << "hvd: wrote " << f << "\n";
+      } catch (const std::exception& e) {
+        std::cerr << "hvd: " << e.what() << "\n";
+        return kExitFailed;
+      }
+    }
+    std::cout << hv::model::ModelToJsonText(explored.value->model);
+    return kExitOk;
+  }
+  const auto out = hv::jobs::RunScan(devices, scene.name, {}, progress);
   if (!out.ok()) {
     std::cerr << "hvd: " << out.error << "\n";
     return kExitFailed;

@@ -28,7 +28,9 @@ bool Node::operator==(const Node& o) const {
 }
 
 bool Constraint::operator==(const Constraint& o) const {
-  if (type != o.type || confidence != o.confidence || reason != o.reason) return false;
+  if (type != o.type || confidence != o.confidence || reason != o.reason ||
+      friction_weight_n != o.friction_weight_n)
+    return false;
   switch (type) {
     case ConstraintType::kRail:
       return direction == o.direction && rail_limits == o.rail_limits;

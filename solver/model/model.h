@@ -51,6 +51,8 @@ struct Constraint {
   Eigen::Vector2d center = Eigen::Vector2d::Zero();  ///< axis: world
   Interval limits_x, limits_y;                       ///< bounded: world-axis offsets from the node
   std::optional<std::string> reason;                 ///< why it is unknown (or any caveat)
+  /// free, bounded: the quasi-static push force of a slide, mu * m * g, N
+  std::optional<double> friction_weight_n;
   bool operator==(const Constraint& o) const;
 };
 

@@ -100,7 +100,7 @@ Constraint ReadConstraint(const JsonCursor& c, std::vector<std::string>* warning
   }
   k.type = *parsed;
   c.CollectUnknownKeys({"type", "dof_translation", "dof_rotation", "confidence", "direction",
-                        "limits", "center", "reason"},
+                        "limits", "center", "reason", "friction_weight_n"},
                        warnings);
   const auto dof = DofOf(k.type);
   if (dof) {
@@ -119,6 +119,8 @@ Constraint ReadConstraint(const JsonCursor& c, std::vector<std::string>* warning
   }
   k.confidence = c.Member("confidence").NumberInRange(0.0, 1.0);
   if (auto r = c.OptionalMember("reason")) k.reason = r->String();
+  if (auto f = c.OptionalMember("friction_weight_n"))
+    k.friction_weight_n = f->NumberInRange(0.0, 1e6);
   switch (k.type) {
     case ConstraintType::kRail: {
       const JsonCursor d = c.Member("direction");
@@ -441,6 +443,7 @@ ordered_json ConstraintJson(const Constraint& k) {
   }
   j["confidence"] = k.confidence;
   if (k.reason) j["reason"] = *k.reason;
+  if (k.friction_weight_n) j["friction_weight_n"] = *k.friction_weight_n;
   return j;
 }
 

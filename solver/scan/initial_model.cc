@@ -17,6 +17,39 @@ double DistanceOutside(const Polygon2& poly, const Eigen::Vector2d& p) {
   return decompose::ConvexDistance(poly, Polygon2{p});
 }
 
+// The top heights from the voxels are quantised to a voxel (2.3 mm); the
+// top view's returns on each top give them to a fraction of a millimetre,
+// which the camera needs to put the marks where they are (1 mm of height is
+// 0.1% of scale at 1 m).
+std::vector<double> RefinedTopHeights(const RangeImage& top_view,
+                                      const std::vector<decompose::Part>& parts, double voxel) {
+  std::vector<std::vector<double>> z(parts.size());
+  const int w = top_view.intrinsics.width, h = top_view.intrinsics.height;
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      if (!top_view.HasReturn(u, v)) continue;
+      const Eigen::Vector3d p = top_view.WorldPoint(u, v);
+      // The highest top that holds the point, well inside its outline.
+      int best = -1;
+      for (std::size_t i = 0; i < parts.size(); ++i) {
+        if (std::abs(p.z() - parts[i].top_height) > 1.5 * voxel) continue;
+        if (parts[i].top.size() < 3 || !PolygonContains(parts[i].top, p.head<2>())) continue;
+        if (decompose::ConvexDistance(parts[i].top, Polygon2{p.head<2>()}) > 0) continue;
+        if (best < 0 || parts[i].top_height > parts[best].top_height) best = static_cast<int>(i);
+      }
+      if (best >= 0) z[best].push_back(p.z());
+    }
+  }
+  std::vector<double> out(parts.size());
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    out[i] = parts[i].top_height;
+    if (z[i].size() < 20) continue;
+    std::nth_element(z[i].begin(), z[i].begin() + z[i].size() / 2, z[i].end());
+    out[i] = z[i][z[i].size() / 2];
+  }
+  return out;
+}
+
 }  // namespace
 
 Result<ScanOutput> ComputeScan(const ScanObservations& obs, const std::string& scene_name,
@@ -32,9 +65,10 @@ Result<ScanOutput> ComputeScan(const ScanObservations& obs, const std::string& s
 
   ScanOutput out;
   const auto& P = parts.value->parts;
+  const std::vector<double> top = RefinedTopHeights(obs.views[0], P, vol.value->voxel_m());
   // Marks: each goes to the highest top whose outline holds it at that height.
   double mean_top = 0;
-  for (const auto& p : P) mean_top += p.top_height;
+  for (double t : top) mean_top += t;
   mean_top /= P.size();
   const double depth = obs.top_frame.world_T_camera.translation().z() - mean_top;
   out.marks = observe::DetectMarks(obs.top_frame, depth, o.marks);
@@ -42,10 +76,10 @@ Result<ScanOutput> ComputeScan(const ScanObservations& obs, const std::string& s
   std::vector<std::size_t> by_height(P.size());
   for (std::size_t i = 0; i < P.size(); ++i) by_height[i] = i;
   std::sort(by_height.begin(), by_height.end(),
-            [&](std::size_t a, std::size_t b) { return P[a].top_height > P[b].top_height; });
+            [&](std::size_t a, std::size_t b) { return top[a] > top[b]; });
   for (const auto& m : out.marks) {
     for (std::size_t i : by_height) {
-      const Eigen::Vector3d w = observe::PixelOnPlane(obs.top_frame, m.pixel, P[i].top_height);
+      const Eigen::Vector3d w = observe::PixelOnPlane(obs.top_frame, m.pixel, top[i]);
       if (DistanceOutside(P[i].top, w.head<2>()) <= o.mark_on_top_margin_m) {
         marks_of[i].push_back(w);
         break;
@@ -68,7 +102,8 @@ Result<ScanOutput> ComputeScan(const ScanObservations& obs, const std::string& s
     n.centroid = P[i].centroid;
     n.bbox_min = P[i].bbox_min;
     n.bbox_max = P[i].bbox_max;
-    n.top_height = P[i].top_height;
+    n.bbox_max.z() = top[i];
+    n.top_height = top[i];
     n.volume = P[i].volume;
     n.footprint = P[i].footprint;
     n.markers = marks_of[i];

@@ -21,7 +21,8 @@ struct ScanOptions {
   carve::VolumeOptions volume;
   decompose::DecomposeOptions decompose;
   observe::MarkOptions marks;
-  double mark_on_top_margin_m = 0.002;  ///< a mark may sit this far outside a top's hull
+  double mark_on_top_margin_m =
+      0.004;  ///< a mark may sit this far outside a top's hull (marks keep 6 mm from a child)
 };
 
 struct ScanObservations {

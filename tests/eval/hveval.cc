@@ -1,9 +1,14 @@
 // hveval: accuracy of the pipeline against the scenes' truth, printed.
 //   hveval scan [--random N] [--noise K]
+//   hveval explore [--random N] [--noise K] [--estimator ours|paper|both]
 // Scores every reference scene and N seeded random scenes (stacks,
-// neighbours, cylinders and boxes, all yaws): objects, parents, adjacency,
-// free arcs, centroid error and voxel IoU. K multiplies the sensor and
+// neighbours, cylinders and boxes, all yaws). K multiplies the sensor and
 // camera noise of every scene.
+//   scan: objects, parents, adjacency, free arcs, centroid error, voxel IoU.
+//   explore: every true object's support arc (parent, class, rail direction
+//   within 1 degree, axis centre within 2 mm), per class, pushes per object,
+//   and arcs classed wrong with confidence >= 0.9; "ours" (Ceres + BIC) and
+//   "paper" (formula (1) + 5 mm) side by side.
 
 #include <cstdio>
 #include <cstdlib>
@@ -13,7 +18,9 @@
 
 #include "devices/rig/emulated_rig.h"
 #include "devices/scene/scene_json.h"
+#include "server/jobs/explore_job.h"
 #include "server/jobs/scan_job.h"
+#include "tests/support/explore_eval.h"
 #include "tests/support/random_scene.h"
 #include "tests/support/scan_eval.h"
 
@@ -55,26 +62,186 @@ void Summary(const char* name, const Tally& t) {
       ok ? 1e3 * t.centroid / ok : 0.0);
 }
 
+constexpr double kRailTolRad = M_PI / 180;
+constexpr double kAxisTolM = 0.002;
+const char* kClasses[] = {"unknown", "free", "bounded", "rail", "axis", "fixed"};
+
+struct ExploreTally {
+  int scenes = 0, failed = 0, scenes_all_right = 0, arcs = 0, right = 0, pushes = 0,
+      confident_wrong = 0, unknown = 0;
+  int class_total[6] = {}, class_right[6] = {};
+  double rail_err_sum = 0, rail_err_max = 0, axis_err_sum = 0, axis_err_max = 0;
+  int rail_n = 0, axis_n = 0;
+};
+
+bool g_verbose = false;
+std::string g_only;
+
+void RunExplore(hv::scene::Scene s, double noise, hv::jobs::Estimator est, ExploreTally* t) {
+  if (!g_only.empty() && s.name != g_only) return;
+  s.devices.range_sensor.noise_m *= noise;
+  s.devices.camera.noise_dn *= noise;
+  hv::devices::EmulatedRig rig(s);
+  hv::jobs::ExploreJobOptions o;
+  o.estimator = est;
+  const auto out =
+      hv::jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name, o);
+  ++t->scenes;
+  if (!out.ok()) {
+    ++t->failed;
+    t->arcs += static_cast<int>(s.objects.size());
+    std::printf("%-24s FAILED: %s\n", s.name.c_str(), out.error.c_str());
+    return;
+  }
+  if (g_verbose) {
+    for (const auto& p : out.value->pushes)
+      std::printf(
+          "    push %s from (%.3f, %.3f, %.3f) along (%.2f, %.2f) arm %.1f mm blocked=%d "
+          "travel %.1f mm: %s\n",
+          p.object.c_str(), p.plan.start.x(), p.plan.start.y(), p.plan.start.z(),
+          p.plan.direction.x(), p.plan.direction.y(), 1e3 * p.plan.moment_arm_m, p.record.blocked,
+          1e3 * p.record.travel_after_contact_m, p.outcome.c_str());
+    const auto truth = rig.TruthForEvaluation();
+    for (std::size_t i = 0; i < s.objects.size(); ++i) {
+      const auto& so = truth.solids[i];
+      std::printf("    truth %s on %s %s at (%.3f, %.3f, top %.3f)\n", s.objects[i].id.c_str(),
+                  s.objects[i].on.c_str(), kClasses[static_cast<int>(s.objects[i].constraint.type)],
+                  so.world_T_body.translation().x(), so.world_T_body.translation().y(),
+                  s.TopHeight(i));
+    }
+    for (const auto& n : out.value->model.nodes) {
+      if (n.kind != hv::model::NodeKind::kObject) continue;
+      const auto* a = out.value->model.SupportOf(n.id);
+      std::printf("    node %s on %s %s at (%.3f, %.3f, top %.3f) marks %zu%s\n", n.id.c_str(),
+                  a->parent.c_str(), kClasses[static_cast<int>(a->constraint.type)], n.centroid.x(),
+                  n.centroid.y(), n.top_height, n.markers.size(),
+                  a->constraint.reason ? (" - " + *a->constraint.reason).c_str() : "");
+    }
+  }
+  const auto sc = hv::testing::ScoreExplore(s, rig.TruthForEvaluation(), out.value->model,
+                                            static_cast<int>(out.value->pushes.size()));
+  const int right = sc.Right(kRailTolRad, kAxisTolM);
+  t->arcs += static_cast<int>(sc.arcs.size());
+  t->right += right;
+  t->pushes += sc.pushes;
+  t->confident_wrong += sc.ConfidentlyWrong();
+  t->scenes_all_right += right == static_cast<int>(sc.arcs.size());
+  std::string wrong;
+  for (const auto& a : sc.arcs) {
+    const int c = static_cast<int>(a.truth);
+    ++t->class_total[c];
+    t->class_right[c] += a.Right(kRailTolRad, kAxisTolM);
+    t->unknown += a.found == hv::ConstraintType::kUnknown;
+    if (a.rail_direction_error_rad) {
+      t->rail_err_sum += *a.rail_direction_error_rad;
+      t->rail_err_max = std::max(t->rail_err_max, *a.rail_direction_error_rad);
+      ++t->rail_n;
+    }
+    if (a.axis_center_error_m) {
+      t->axis_err_sum += *a.axis_center_error_m;
+      t->axis_err_max = std::max(t->axis_err_max, *a.axis_center_error_m);
+      ++t->axis_n;
+    }
+    if (!a.Right(kRailTolRad, kAxisTolM)) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, " %s:%s->%s%s(%.2f)", a.truth_id.c_str(),
+                    kClasses[static_cast<int>(a.truth)], a.node_id.empty() ? "unmatched:" : "",
+                    kClasses[static_cast<int>(a.found)], a.confidence);
+      wrong += buf;
+      if (a.rail_direction_error_rad)
+        wrong += " rail_err_deg=" + std::to_string(*a.rail_direction_error_rad * 180 / M_PI);
+      if (a.axis_center_error_m)
+        wrong += " axis_err_mm=" + std::to_string(*a.axis_center_error_m * 1e3);
+      if (!a.parent_right && !a.node_id.empty()) wrong += " parent-wrong";
+    }
+  }
+  std::printf("%-24s arcs_right=%d/%zu nodes=%d pushes=%d sigma_um=%.1f%s\n", s.name.c_str(), right,
+              sc.arcs.size(), sc.nodes, sc.pushes, 1e6 * out.value->mark_sigma_m,
+              wrong.empty() ? "" : ("  <-" + wrong).c_str());
+}
+
+void ExploreSummary(const std::string& name, const ExploreTally& t) {
+  const char* n = name.c_str();
+  std::printf("%s_scenes=%d\n%s_failed=%d\n%s_scenes_all_right=%d\n", n, t.scenes, n, t.failed, n,
+              t.scenes_all_right);
+  std::printf("%s_arcs_right=%d/%d\n%s_arcs_right_pct=%.1f\n", n, t.right, t.arcs, n,
+              t.arcs ? 100.0 * t.right / t.arcs : 0.0);
+  for (int c = 1; c < 6; ++c)
+    if (t.class_total[c])
+      std::printf("%s_%s_right=%d/%d\n", n, kClasses[c], t.class_right[c], t.class_total[c]);
+  std::printf("%s_unknown_arcs=%d\n%s_confidently_wrong=%d\n", n, t.unknown, n, t.confident_wrong);
+  std::printf("%s_pushes_per_object=%.2f\n", n, t.arcs ? double(t.pushes) / t.arcs : 0.0);
+  if (t.rail_n)
+    std::printf("%s_rail_direction_error_deg_mean=%.3f\n%s_rail_direction_error_deg_max=%.3f\n", n,
+                t.rail_err_sum / t.rail_n * 180 / M_PI, n, t.rail_err_max * 180 / M_PI);
+  if (t.axis_n)
+    std::printf("%s_axis_center_error_mm_mean=%.2f\n%s_axis_center_error_mm_max=%.2f\n", n,
+                1e3 * t.axis_err_sum / t.axis_n, n, 1e3 * t.axis_err_max);
+}
+
 }  // namespace
 
+int Explore(int random, double noise, const std::string& estimators) {
+  std::vector<std::pair<std::string, hv::jobs::Estimator>> runs;
+  if (estimators != "paper") runs.emplace_back("ours", hv::jobs::Estimator::kModelSelection);
+  if (estimators != "ours") runs.emplace_back("paper", hv::jobs::Estimator::kPaper);
+  std::vector<hv::scene::Scene> reference;
+  const std::filesystem::path dir = std::filesystem::path(HV_SHARED_DIR) / "scenes";
+  if (std::filesystem::exists(dir)) {
+    std::vector<std::filesystem::path> files;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) reference.push_back(hv::scene::LoadSceneFile(f.string()));
+  }
+  std::printf(
+      "# explore: noise x%.1f; right = parent and class right, rail within 1 deg, axis "
+      "centre within 2 mm\n",
+      noise);
+  for (const auto& [name, est] : runs) {
+    ExploreTally ref, gen;
+    std::printf("# estimator %s\n", name.c_str());
+    for (const auto& s : reference) RunExplore(s, noise, est, &ref);
+    for (int seed = 1; seed <= random; ++seed)
+      RunExplore(hv::testing::RandomScene(seed), noise, est, &gen);
+    ExploreSummary(name + "_reference", ref);
+    ExploreSummary(name + "_random", gen);
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) != "scan") {
-    std::fprintf(stderr, "usage: hveval scan [--random N] [--noise K]\n");
+  const std::string mode = argc >= 2 ? argv[1] : "";
+  if (mode != "scan" && mode != "explore") {
+    std::fprintf(stderr,
+                 "usage: hveval scan [--random N] [--noise K]\n"
+                 "       hveval explore [--random N] [--noise K] [--estimator ours|paper|both]\n");
     return 2;
   }
   int random = 50;
   double noise = 1.0;
+  std::string estimator = "both";
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     if (flag == "--random") {
       random = std::atoi(argv[i + 1]);
     } else if (flag == "--noise") {
       noise = std::atof(argv[i + 1]);
+    } else if (flag == "--only") {
+      g_only = argv[i + 1];
+    } else if (flag == "--verbose") {
+      g_verbose = std::string(argv[i + 1]) != "0";
+    } else if (flag == "--estimator" && mode == "explore") {
+      estimator = argv[i + 1];
+      if (estimator != "ours" && estimator != "paper" && estimator != "both") {
+        std::fprintf(stderr, "hveval: --estimator must be ours, paper or both\n");
+        return 2;
+      }
     } else {
       std::fprintf(stderr, "hveval: unknown flag %s\n", flag.c_str());
       return 2;
     }
   }
+  if (mode == "explore") return Explore(random, noise, estimator);
   std::printf(
       "# all right = every object found, every parent, adjacency and free arc right, centroids "
       "within "

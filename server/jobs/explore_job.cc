@@ -1,0 +1,491 @@
+#include "server/jobs/explore_job.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "solver/core/format_error.h"
+#include "solver/learn/model_update.h"
+#include "solver/model/model_json.h"
+#include "solver/motion/rigid_fit.h"
+#include "solver/track/push_picture.h"
+
+namespace hv::jobs {
+namespace {
+
+using model::Motion2;
+
+struct ArcState {
+  std::vector<learn::PushObservation> observations;  // in the parent's scan-time frame
+  int pushes = 0;
+  learn::Verdict verdict;
+  std::string failure;  // why the last push told nothing, if it did not
+  bool given_up = false;
+};
+
+std::string Fmt(const char* f, double a, double b = 0, double c = 0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+
+// Support arcs, carriers before what they carry.
+std::vector<std::string> SupportOrder(const model::Model& m) {
+  std::vector<std::string> order;
+  std::deque<std::string> q{model::kFloorId};
+  while (!q.empty()) {
+    const std::string p = q.front();
+    q.pop_front();
+    for (const auto& a : m.arcs) {
+      if (a.kind == model::ArcKind::kSupport && a.parent == p) {
+        order.push_back(a.child);
+        q.push_back(a.child);
+      }
+    }
+  }
+  return order;
+}
+
+model::Arc* SupportArc(model::Model* m, const std::string& child) {
+  for (auto& a : m->arcs)
+    if (a.kind == model::ArcKind::kSupport && a.child == child) return &a;
+  return nullptr;
+}
+
+model::Node* NodeOf(model::Model* m, const std::string& id) {
+  for (auto& n : m->nodes)
+    if (n.id == id) return &n;
+  return nullptr;
+}
+
+Eigen::Vector2d Rotate(double theta, const Eigen::Vector2d& v) {
+  return Eigen::Rotation2Dd(theta) * v;
+}
+
+// The finger force while it slid the object: the median over the middle half of the contact.
+std::optional<double> SlidingForce(const devices::PushRecord& r) {
+  std::vector<double> f;
+  for (const auto& s : r.path)
+    if (s.force_n > 0) f.push_back(s.force_n);
+  if (f.size() < 20) return std::nullopt;
+  std::vector<double> mid(f.begin() + f.size() / 4, f.begin() + 3 * f.size() / 4);
+  std::nth_element(mid.begin(), mid.begin() + mid.size() / 2, mid.end());
+  return mid[mid.size() / 2];
+}
+
+// Did the body stop translating while the finger still pushed it? Over the
+// last half of the contact, its centroid (tracked through the frames) moved
+// less than a quarter of the finger's travel.
+bool Stalled(const devices::PushRecord& r, const std::vector<CameraFrame>& frames,
+             const track::BodyTrack& body, const Eigen::Vector2d& centroid, double speed) {
+  double t0 = -1, t1 = -1;
+  for (const auto& s : r.path) {
+    if (s.force_n <= 0) continue;
+    if (t0 < 0) t0 = s.t_s;
+    t1 = s.t_s;
+  }
+  if (t0 < 0 || body.path.size() != frames.size()) return false;
+  const double mid = 0.5 * (t0 + t1);
+  int a = -1, b = -1;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    if (frames[f].t_s >= mid && frames[f].t_s <= t1 && a < 0) a = static_cast<int>(f);
+    if (frames[f].t_s <= t1) b = static_cast<int>(f);
+  }
+  if (a < 0 || b <= a) return false;
+  const double finger = speed * (frames[b].t_s - frames[a].t_s);
+  if (finger < 0.005) return false;
+  const double moved =
+      (motion::Apply(body.path[b], centroid) - motion::Apply(body.path[a], centroid)).norm();
+  return moved < 0.25 * finger;
+}
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+bool ExploreJobOptions::IsValid(std::string* why) const {
+  auto bad = [&](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  std::string w;
+  if (!planner.IsValid(&w)) return bad("planner: " + w);
+  if (!classify.IsValid(&w)) return bad("classify: " + w);
+  if (!track.IsValid(&w)) return bad("track: " + w);
+  if (push_budget_per_object < 1) return bad("push_budget_per_object must be >= 1");
+  if (!(frame_interval_s > 0)) return bad("frame_interval_s must be > 0");
+  if (!(push_travel_m > 0) || !(bounded_travel_m > 0)) return bad("push travels must be > 0");
+  if (!(push_speed_m_s > 0) || !(max_force_n > 0)) return bad("push speed and force must be > 0");
+  if (!(assumed_friction > 0)) return bad("assumed_friction must be > 0");
+  if (!(min_sigma_m > 0)) return bad("min_sigma_m must be > 0");
+  return true;
+}
+
+Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
+                                 const ExploreJobOptions& o, const Progress& progress,
+                                 bool keep_frames,
+                                 const std::function<void(const model::Model&)>& on_model) {
+  using R = Result<ExploreOutput>;
+  std::string why;
+  if (!o.IsValid(&why)) return R::Fail("explore: options: " + why);
+  auto report = [&](double f, const std::string& stage) {
+    if (progress) progress(f, stage);
+  };
+  auto scanned =
+      RunScan(d, scene_name, o.scan, [&](double f, const std::string& s) { report(0.25 * f, s); });
+  if (!scanned.ok()) return R::Fail("explore: " + scanned.error);
+  ExploreOutput out;
+  out.scan = std::move(*scanned.value);
+  model::Model& m = out.model;
+  m = out.scan.model;
+
+  std::map<std::string, ArcState> state;
+  std::map<std::string, Motion2> since_scan;  // each node's world motion since the scan
+  std::vector<double> noise;                  // mark noise estimates from still frame pairs
+  std::optional<CameraFrame> still;           // the last frame of the scene at rest
+  const bool paper = o.estimator == Estimator::kPaper;
+
+  auto bodies_of = [&]() {
+    std::vector<track::Body> bodies;
+    for (const auto& n : m.nodes) {
+      if (n.kind != model::NodeKind::kObject || n.markers.empty()) continue;
+      track::Body b{n.id, n.top_height, {}};
+      for (const auto& mk : n.markers) b.marks.push_back(mk.head<2>());
+      bodies.push_back(b);
+    }
+    return bodies;
+  };
+  auto sigma_mark = [&]() { return noise.empty() ? o.min_sigma_m : Median(noise); };
+  auto fit = [&](const motion::Points2& b, const motion::Points2& a) -> Result<motion::MotionFit> {
+    const double s = std::sqrt(2 * sigma_mark() * sigma_mark() + o.min_sigma_m * o.min_sigma_m);
+    if (paper && b.size() >= 3) return motion::FitFormula1(b, a);
+    if (paper) return motion::FitClosedForm(b, a);
+    motion::RobustFitOptions ro;
+    ro.sigma_m = s;
+    return motion::FitRobust(b, a, ro);
+  };
+
+  int total_pushes = 0;
+  for (;;) {
+    // The next arc to push: carriers first, an unsettled one with budget left.
+    std::string target;
+    for (const auto& id : SupportOrder(m)) {
+      ArcState& st = state[id];
+      if (st.verdict.settled || st.given_up || st.pushes >= o.push_budget_per_object) continue;
+      if (st.verdict.constraint.type == ConstraintType::kBounded && st.pushes >= 3) continue;
+      target = id;
+      break;
+    }
+    if (target.empty()) break;
+    ArcState& st = state[target];
+    model::Arc* arc = SupportArc(&m, target);
+    const std::string parent = arc->parent;
+    const Motion2 parent_since = since_scan[parent];
+
+    learn::PushIntent intent;
+    intent.travel_m = o.push_travel_m;
+    for (const auto& ev : arc->pushes) intent.avoid.push_back(ev.direction);
+    if (st.verdict.next == learn::NextPush::kAlongRail) {
+      intent.kind = learn::PushIntent::Kind::kThroughCentroid;
+      intent.direction = Rotate(parent_since.theta, st.verdict.next_direction);
+    } else if (st.verdict.next == learn::NextPush::kBoundedSide) {
+      intent.kind = learn::PushIntent::Kind::kThroughCentroid;
+      intent.direction = Rotate(parent_since.theta, st.verdict.next_direction);
+      intent.travel_m = o.bounded_travel_m;
+    } else if (!intent.avoid.empty()) {
+      intent.kind = learn::PushIntent::Kind::kNewDirection;
+    }
+    auto plan = learn::PlanPush(m, target, intent, o.planner);
+    if (!plan.ok()) {
+      st.given_up = true;
+      st.failure = plan.error;
+      continue;
+    }
+    ++st.pushes;
+    ++total_pushes;
+    report(0.25 + 0.7 * std::min(1.0, total_pushes / (1.5 * state.size() + 1.0)),
+           "push " + std::to_string(total_pushes) + ": " + target +
+               Fmt(" along (%.2f, %.2f)", plan.value->direction.x(), plan.value->direction.y()));
+
+    // Push while the camera films.
+    const auto bodies = bodies_of();
+    std::vector<CameraFrame> frames;
+    std::string camera_error;
+    auto grab = [&](double t) {
+      auto f = d.camera.Capture(t);
+      if (f.ok()) {
+        frames.push_back(std::move(*f.value));
+      } else if (camera_error.empty()) {
+        camera_error = f.error;
+      }
+    };
+    grab(0.0);
+    if (!camera_error.empty()) {
+      st.failure = "camera: " + camera_error;
+      continue;
+    }
+    if (!still) grab(0.0);  // a second still frame measures the mark noise before the first push
+    const CameraFrame& first_still = still ? *still : frames.front();
+    if (auto s = track::MarkNoiseFromStillFrames(first_still, frames.back(), bodies, o.track))
+      noise.push_back(*s);
+    if (frames.size() > 1) frames.erase(frames.begin());
+    devices::PushRequest req;
+    req.start = plan.value->start;
+    req.direction = plan.value->direction;
+    req.travel_after_contact_m = plan.value->travel_m;
+    req.speed_m_s = o.push_speed_m_s;
+    req.max_force_n = o.max_force_n;
+    auto pushed = d.manipulator.Push(req, o.frame_interval_s, grab);
+    if (!pushed.ok()) {
+      st.failure = "push failed: " + pushed.error;
+      still.reset();
+      continue;
+    }
+    grab(pushed.value->duration_s);
+    if (!camera_error.empty()) {
+      st.failure = "camera: " + camera_error;
+      still.reset();
+      continue;
+    }
+    still = frames.back();
+
+    // Track, fit each body's world motion, split what moved as two.
+    PushLog log;
+    log.object = target;
+    log.plan = *plan.value;
+    log.record = *pushed.value;
+    log.bodies = bodies;
+    log.tracks = track::TrackMarks(frames, bodies, o.track);
+    for (const auto& b : bodies) {
+      const model::Node* n = m.FindNode(b.id);
+      log.centroids.push_back(n ? n->centroid.head<2>().eval() : Eigen::Vector2d::Zero());
+    }
+    const double sigma_res =
+        std::sqrt(2 * sigma_mark() * sigma_mark() + o.min_sigma_m * o.min_sigma_m);
+    struct Seen {
+      motion::Points2 before, after;
+      std::optional<Motion2> motion;
+    };
+    std::map<std::string, Seen> seen;
+    std::vector<std::string> split_pieces;
+    for (const auto& bt : log.tracks.bodies) {
+      Seen s;
+      bt.Pairs(&s.before, &s.after);
+      if (auto groups = learn::FindSecondMotion(s.before, s.after, 3 * sigma_res)) {
+        Seen a, b;
+        for (std::size_t k = 0; k < s.before.size(); ++k) {
+          const bool in_a = std::find(groups->begin(), groups->end(), k) != groups->end();
+          (in_a ? a : b).before.push_back(s.before[k]);
+          (in_a ? a : b).after.push_back(s.after[k]);
+        }
+        auto split = learn::SplitNode(&m, bt.id, a.before, b.before);
+        if (split.ok()) {
+          since_scan[split.value->added] = since_scan[bt.id];
+          state[split.value->kept] = ArcState{};
+          state[split.value->added] = ArcState{};
+          for (Seen* piece : {&a, &b}) {
+            auto f = fit(piece->before, piece->after);
+            if (f.ok()) piece->motion = f.value->motion;
+          }
+          seen[split.value->kept] = a;
+          seen[split.value->added] = b;
+          split_pieces = {split.value->kept, split.value->added};
+          continue;
+        }
+      }
+      if (s.before.size() >= 2) {
+        auto f = fit(s.before, s.after);
+        if (f.ok()) s.motion = f.value->motion;
+      }
+      seen[bt.id] = s;
+    }
+    // Which part the finger pushed (after a split, the one nearest the contact).
+    std::vector<std::string> evidence_for = {target};
+    if (!split_pieces.empty() &&
+        std::find(split_pieces.begin(), split_pieces.end(), target) != split_pieces.end())
+      evidence_for = split_pieces;
+
+    // Evidence and classification for the pushed arc(s), before the geometry moves.
+    std::ostringstream outcome;
+    for (const auto& id : evidence_for) {
+      ArcState& as = state[id];
+      model::Arc* a = SupportArc(&m, id);
+      const Seen& cs = seen[id];
+      const std::string par = a->parent;
+      const Motion2 par_since = since_scan[par];
+      std::optional<Motion2> par_motion;
+      if (par == model::kFloorId) {
+        par_motion = Motion2{};
+      } else if (seen.count(par) && seen[par].motion) {
+        par_motion = seen[par].motion;
+      }
+      model::PushEvidence ev;
+      ev.direction = plan.value->direction;
+      ev.distance = pushed.value->travel_after_contact_m;
+      ev.peak_force_n = pushed.value->peak_force_n;
+      ev.point = plan.value->start;
+      for (const auto& sm : pushed.value->path) {
+        if (sm.force_n > 0) {
+          ev.point = sm.finger - o.planner.finger_radius_m *
+                                     Eigen::Vector3d(ev.direction.x(), ev.direction.y(), 0);
+          break;
+        }
+      }
+      if (cs.motion) ev.motion = *cs.motion;
+      learn::PushObservation obs;
+      obs.blocked = pushed.value->blocked;
+      for (const auto& bt : log.tracks.bodies) {
+        const model::Node* n = m.FindNode(id);
+        if (bt.id == id && n && !bt.path.empty())
+          obs.stalled = Stalled(*pushed.value, frames, bt, n->centroid.head<2>(), o.push_speed_m_s);
+      }
+      obs.touched = pushed.value->touched;
+      obs.direction = Rotate(-par_since.theta, ev.direction);
+      if (!cs.motion) {
+        as.failure = "saw " + std::to_string(cs.before.size()) +
+                     " of its marks before and after the push (needs 2)";
+      } else if (!par_motion) {
+        as.failure = "its parent's motion was not seen (no marks on " + par + ")";
+      } else {
+        ev.relative_motion = motion::Compose(motion::Inverse(*par_motion), *cs.motion);
+        for (std::size_t k = 0; k < cs.before.size(); ++k)
+          obs.world_motion_m = std::max(obs.world_motion_m, (cs.after[k] - cs.before[k]).norm());
+        const Motion2 to_ref = motion::Inverse(par_since);
+        for (std::size_t k = 0; k < cs.before.size(); ++k) {
+          obs.before.push_back(motion::Apply(to_ref, cs.before[k]));
+          obs.after.push_back(
+              motion::Apply(to_ref, motion::Apply(motion::Inverse(*par_motion), cs.after[k])));
+        }
+        as.failure.clear();
+      }
+      as.observations.push_back(obs);
+      a->pushes.push_back(ev);
+      if (id != target) ++as.pushes;
+    }
+
+    // Move the graph's geometry by what each body did.
+    for (auto& [id, s] : seen) {
+      if (!s.motion) continue;
+      model::Node* n = NodeOf(&m, id);
+      if (!n) continue;
+      learn::MoveNode(n, *s.motion);
+      since_scan[id] = motion::Compose(*s.motion, since_scan[id]);
+      for (auto& mk : n->markers) {  // snap to where the marks were seen
+        double best = 0.002;
+        for (const auto& p : s.after) {
+          if ((p - mk.head<2>()).norm() < best) {
+            best = (p - mk.head<2>()).norm();
+            mk.head<2>() = p;
+          }
+        }
+      }
+      model::Arc* a = SupportArc(&m, id);
+      if (a) {
+        a->contact_polygon = learn::MovePolygon(a->contact_polygon, *s.motion);
+        // The free space stays where the carrier is, so it is not moved.
+      }
+    }
+
+    // Classify each arc that got evidence.
+    for (const auto& id : evidence_for) {
+      ArcState& as = state[id];
+      model::Arc* a = SupportArc(&m, id);
+      model::Node* n = NodeOf(&m, id);
+      const Motion2 par_now = since_scan[a->parent];
+      learn::ChildShape shape;
+      shape.centroid = motion::Apply(motion::Inverse(par_now), n->centroid.head<2>());
+      shape.round = learn::IsRound(n->footprint);
+      learn::ClassifyOptions co = o.classify;
+      co.sigma_m = sigma_res;
+      as.verdict = paper ? learn::ClassifyPaper(as.observations, shape, co)
+                         : learn::ClassifyByModelSelection(as.observations, shape, co);
+      model::Constraint c = as.verdict.constraint;
+      c.direction = Rotate(par_now.theta, c.direction);
+      c.center = motion::Apply(par_now, c.center);
+      if (!as.failure.empty() && !as.verdict.settled) c.reason = as.failure;
+      // Friction x weight from the quasi-static force of a free slide.
+      if ((c.type == ConstraintType::kFree || c.type == ConstraintType::kBounded) && id == target &&
+          !pushed.value->blocked) {
+        if (auto f = SlidingForce(*pushed.value)) {
+          c.friction_weight_n = *f;
+          n->mass = *f / (o.assumed_friction * 9.81);
+          const std::string note =
+              Fmt("mass is an estimate: friction x weight %.3f N over an assumed friction %.2f", *f,
+                  o.assumed_friction);
+          c.reason = c.reason ? *c.reason + "; " + note : note;
+        }
+      }
+      a->constraint = c;
+      outcome << id << ": " << ToString(c.type) << (as.verdict.settled ? "" : " (not settled)")
+              << Fmt(" confidence %.2f", c.confidence);
+      if (!paper && as.verdict.usable_pushes > 0)
+        outcome << Fmt(" (BIC fixed %.0f rail %.0f", as.verdict.bic[0], as.verdict.bic[1])
+                << Fmt(" axis %.0f free %.0f)", as.verdict.bic[2], as.verdict.bic[3]);
+      outcome << (c.reason ? " - " + *c.reason : "") << "; ";
+    }
+    log.outcome = outcome.str();
+    for (const auto& b : bodies) {
+      auto it = seen.find(b.id);
+      log.fitted.push_back(it != seen.end() ? it->second.motion : std::nullopt);
+    }
+    if (keep_frames) log.frames = std::move(frames);
+    out.pushes.push_back(std::move(log));
+    if (on_model) on_model(m);
+  }
+
+  // What is not settled stays unknown, with the reason.
+  bool all = true;
+  for (auto& a : m.arcs) {
+    if (a.kind != model::ArcKind::kSupport) continue;
+    const ArcState& st = state[a.child];
+    if (st.verdict.settled) continue;
+    if (st.verdict.constraint.type == ConstraintType::kBounded) {
+      a.constraint.reason = "bounded: limits are the offsets seen so far, not every side reached";
+      continue;  // the class is known; only its extent is partly seen
+    }
+    all = false;
+    std::string r =
+        st.failure.empty() ? st.verdict.constraint.reason.value_or("not pushed") : st.failure;
+    if (st.pushes >= o.push_budget_per_object)
+      r = "push budget spent (" + std::to_string(st.pushes) + " pushes): " + r;
+    a.constraint = model::Constraint{};
+    a.constraint.type = ConstraintType::kUnknown;
+    a.constraint.reason = r;
+  }
+  m.complete = all;
+  out.mark_sigma_m = sigma_mark();
+  try {
+    model::ValidateModel(m, "explore");
+  } catch (const FormatError& e) {
+    return R::Fail(std::string("explore: internal error, the model breaks a rule: ") + e.what());
+  }
+  report(1.0, std::string("explore done: ") + std::to_string(total_pushes) + " pushes, " +
+                  (all ? "every support arc settled" : "some arcs still unknown"));
+  return R::Ok(std::move(out));
+}
+
+std::vector<std::string> WritePushPictures(const ExploreOutput& out, const std::string& dir) {
+  std::vector<std::string> files;
+  for (std::size_t k = 0; k < out.pushes.size(); ++k) {
+    const PushLog& p = out.pushes[k];
+    if (p.frames.empty()) continue;
+    std::vector<track::PushPictureBody> bodies;
+    for (std::size_t b = 0; b < p.bodies.size(); ++b)
+      bodies.push_back({&p.bodies[b], &p.tracks.bodies[b], p.centroids[b], p.fitted[b]});
+    char name[64];
+    std::snprintf(name, sizeof name, "push-%02zu-%s.png", k + 1, p.object.c_str());
+    const std::string path = dir + "/" + name;
+    track::WritePushPicture(p.frames, bodies, p.plan.start, p.plan.direction,
+                            "push " + std::to_string(k + 1) + ": " + p.object, path);
+    files.push_back(path);
+  }
+  return files;
+}
+
+}  // namespace hv::jobs

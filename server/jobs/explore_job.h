@@ -1,0 +1,76 @@
+#pragma once
+// The explore job (paper section 5, experiments 6.1 and 6.2): scan, then
+// push each object and watch its marks until every support arc is settled or
+// the push budget is spent. Each push: plan (learn::PlanPush), push while the
+// camera films (devices), track the marks (track::TrackMarks), fit each
+// object's motion and its motion relative to its parent (motion::FitRobust,
+// or formula (1) for the paper baseline), split what moved as two bodies,
+// move the graph's geometry, and classify the pushed arc from all its pushes.
+// The same code serves `hvd --once explore` and the daemon.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "server/jobs/scan_job.h"
+#include "solver/learn/classify.h"
+#include "solver/learn/push_planner.h"
+#include "solver/track/mark_tracker.h"
+
+namespace hv::jobs {
+
+enum class Estimator {
+  kModelSelection,  ///< Ceres fits and BIC model choice with the measured noise (default)
+  kPaper,           ///< formula (1) and the paper's 5 mm thresholds
+};
+
+struct ExploreJobOptions {
+  ScanJobOptions scan;
+  learn::PlannerOptions planner;
+  learn::ClassifyOptions classify;  ///< sigma_m is replaced by the measured noise
+  track::TrackOptions track;
+  Estimator estimator = Estimator::kModelSelection;
+  int push_budget_per_object = 5;
+  double frame_interval_s = 0.1;   ///< camera frames while the finger moves (2 mm of finger)
+  double push_travel_m = 0.04;     ///< finger travel after contact: far enough to meet most bounds
+  double bounded_travel_m = 0.05;  ///< pushes that look for a bounded object's limits
+  double push_speed_m_s = 0.02;
+  double max_force_n = 19.6;      ///< the paper's 19.6 N (it wrote "kg")
+  double assumed_friction = 0.4;  ///< turns friction x weight into a mass estimate
+  double min_sigma_m = 3e-5;      ///< the noise floor: mapping and model error besides pixel noise
+  bool IsValid(std::string* why) const;
+};
+
+/// One push as it happened (for logs, pictures and benchmarks).
+struct PushLog {
+  std::string object;
+  learn::PushPlan plan;
+  devices::PushRecord record;
+  std::vector<CameraFrame> frames;  ///< kept only when ExploreJobOptions asks (see RunExplore)
+  std::vector<track::Body> bodies;  ///< what was tracked
+  track::TrackResult tracks;        ///< aligned with `bodies`
+  std::vector<Eigen::Vector2d> centroids;             ///< of `bodies` before the push, world
+  std::vector<std::optional<model::Motion2>> fitted;  ///< of `bodies` over the push, world
+  std::string outcome;                                ///< what the push showed, one line
+};
+
+struct ExploreOutput {
+  model::Model model;
+  scan::ScanOutput scan;
+  std::vector<PushLog> pushes;
+  double mark_sigma_m = 0.0;  ///< measured noise of one mark coordinate
+  double robot_time_s = 0.0;  ///< what a real robot would have spent (device report), if known
+};
+
+/// One picture per push (DIR/push-NN-OBJECT.png; needs the frames kept).
+/// Returns the files written. @throws std::runtime_error when one cannot be.
+std::vector<std::string> WritePushPictures(const ExploreOutput& out, const std::string& dir);
+
+/// `keep_frames`: keep every push's camera frames in the log (for pictures).
+/// `on_model`: called with the model after every push (the daemon publishes it).
+Result<ExploreOutput> RunExplore(
+    Devices devices, const std::string& scene_name, const ExploreJobOptions& options = {},
+    const Progress& progress = nullptr, bool keep_frames = false,
+    const std::function<void(const model::Model&)>& on_model = nullptr);
+
+}  // namespace hv::jobs

@@ -1,0 +1,474 @@
+#include "solver/learn/classify.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <ceres/ceres.h>
+
+#include "solver/motion/angle_manifold.h"
+
+namespace hv::learn {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kHuberA = 3.0;  // sigmas where the loss turns linear
+enum Model { kFixedM = 0, kRailM = 1, kAxisM = 2, kFreeM = 3 };
+
+// Huber on a squared residual in sigmas (as ceres::HuberLoss applies it).
+double Rho(double s) {
+  return s <= kHuberA * kHuberA ? s : 2 * kHuberA * std::sqrt(s) - kHuberA * kHuberA;
+}
+
+std::string Vec(const Eigen::Vector2d& v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << "(" << v.x() << ", " << v.y() << ")";
+  return os.str();
+}
+
+// Angle between the lines of two directions, [0, pi/2].
+double LineAngle(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const double c = std::abs(a.normalized().dot(b.normalized()));
+  return std::acos(std::min(1.0, c));
+}
+
+struct Usable {
+  const PushObservation* obs;
+};
+
+std::vector<const PushObservation*> UsablePushes(const std::vector<PushObservation>& pushes,
+                                                 int min_marks) {
+  std::vector<const PushObservation*> out;
+  for (const auto& p : pushes)
+    if (p.touched && static_cast<int>(p.before.size()) >= min_marks &&
+        p.before.size() == p.after.size())
+      out.push_back(&p);
+  return out;
+}
+
+double MaxDirectionSpread(const std::vector<const PushObservation*>& u) {
+  double best = 0;
+  for (std::size_t i = 0; i < u.size(); ++i)
+    for (std::size_t j = i + 1; j < u.size(); ++j)
+      best = std::max(best, LineAngle(u[i]->direction, u[j]->direction));
+  return best;
+}
+
+// --- The four motion models, fitted over all pushes -----------------------
+
+struct RailResidual {
+  RailResidual(const Eigen::Vector2d& p, const Eigen::Vector2d& q, double sigma)
+      : p_(p), q_(q), k_(1.0 / sigma) {}
+  template <typename T>
+  bool operator()(const T* phi, const T* s, T* r) const {
+    r[0] = (p_.x() + s[0] * cos(phi[0]) - q_.x()) * k_;
+    r[1] = (p_.y() + s[0] * sin(phi[0]) - q_.y()) * k_;
+    return true;
+  }
+  Eigen::Vector2d p_, q_;
+  double k_;
+};
+
+struct AxisResidual {
+  AxisResidual(const Eigen::Vector2d& p, const Eigen::Vector2d& q, double sigma)
+      : p_(p), q_(q), k_(1.0 / sigma) {}
+  template <typename T>
+  bool operator()(const T* c, const T* theta, T* r) const {
+    const T cs = cos(theta[0]), sn = sin(theta[0]);
+    const T dx = p_.x() - c[0], dy = p_.y() - c[1];
+    r[0] = (cs * dx - sn * dy + c[0] - q_.x()) * k_;
+    r[1] = (sn * dx + cs * dy + c[1] - q_.y()) * k_;
+    return true;
+  }
+  Eigen::Vector2d p_, q_;
+  double k_;
+};
+
+struct CenterPrior {
+  CenterPrior(const Eigen::Vector2d& c0, double sigma) : c0_(c0), k_(1.0 / sigma) {}
+  template <typename T>
+  bool operator()(const T* c, T* r) const {
+    r[0] = (c[0] - c0_.x()) * k_;
+    r[1] = (c[1] - c0_.y()) * k_;
+    return true;
+  }
+  Eigen::Vector2d c0_;
+  double k_;
+};
+
+void Solve(ceres::Problem* problem) {
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = 100;
+  so.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, problem, &summary);
+}
+
+struct Fits {
+  std::array<double, 4> chi2{kInf, kInf, kInf, kInf};
+  std::array<int, 4> k{0, 0, 0, 0};
+  int n = 0;
+  double rail_phi = 0;
+  std::vector<double> rail_s;
+  Eigen::Vector2d axis_c = Eigen::Vector2d::Zero();
+  std::vector<double> axis_theta;
+  std::vector<model::Motion2> free_motion;
+};
+
+Fits FitAll(const std::vector<const PushObservation*>& u, const ChildShape& shape,
+            const ClassifyOptions& o) {
+  Fits f;
+  const int K = static_cast<int>(u.size());
+  // Each push's residual noise: the mark noise and the scale error of its motion.
+  std::vector<double> sig(K), var(K);
+  for (int k = 0; k < K; ++k) {
+    var[k] = o.sigma_m * o.sigma_m + std::pow(o.scale_error * u[k]->world_motion_m, 2);
+    sig[k] = std::sqrt(var[k]);
+  }
+  for (const auto* p : u) f.n += 2 * static_cast<int>(p->before.size());
+
+  // fixed
+  f.chi2[kFixedM] = 0;
+  for (int k = 0; k < K; ++k)
+    for (std::size_t i = 0; i < u[k]->before.size(); ++i)
+      f.chi2[kFixedM] += Rho((u[k]->after[i] - u[k]->before[i]).squaredNorm() / var[k]);
+
+  // free: one robust rigid fit per push
+  f.chi2[kFreeM] = 0;
+  for (int k = 0; k < K; ++k) {
+    const PushObservation* p = u[k];
+    motion::RobustFitOptions ro;
+    ro.sigma_m = sig[k];
+    auto fit = motion::FitRobust(p->before, p->after, ro);
+    model::Motion2 m = fit.ok() ? fit.value->motion : model::Motion2{};
+    f.free_motion.push_back(m);
+    for (std::size_t i = 0; i < p->before.size(); ++i)
+      f.chi2[kFreeM] += Rho((motion::Apply(m, p->before[i]) - p->after[i]).squaredNorm() / var[k]);
+  }
+  f.k[kFreeM] = 3 * K;
+
+  // rail: one shared direction, one offset per push
+  {
+    Eigen::Vector2d biggest = Eigen::Vector2d::Zero();
+    std::vector<Eigen::Vector2d> mean(K, Eigen::Vector2d::Zero());
+    for (int k = 0; k < K; ++k) {
+      for (std::size_t i = 0; i < u[k]->before.size(); ++i)
+        mean[k] += u[k]->after[i] - u[k]->before[i];
+      mean[k] /= static_cast<double>(u[k]->before.size());
+      if (mean[k].norm() > biggest.norm()) biggest = mean[k];
+    }
+    double phi = biggest.norm() > 0 ? std::atan2(biggest.y(), biggest.x()) : 0.0;
+    const Eigen::Vector2d u0(std::cos(phi), std::sin(phi));
+    std::vector<double> s(K);
+    for (int k = 0; k < K; ++k) s[k] = u0.dot(mean[k]);
+    ceres::Problem problem;
+    for (int k = 0; k < K; ++k)
+      for (std::size_t i = 0; i < u[k]->before.size(); ++i)
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RailResidual, 2, 1, 1>(
+                                     new RailResidual(u[k]->before[i], u[k]->after[i], sig[k])),
+                                 new ceres::HuberLoss(kHuberA), &phi, &s[k]);
+    problem.SetManifold(&phi, new motion::AngleManifold);
+    Solve(&problem);
+    const Eigen::Vector2d dir(std::cos(phi), std::sin(phi));
+    f.chi2[kRailM] = 0;
+    for (int k = 0; k < K; ++k)
+      for (std::size_t i = 0; i < u[k]->before.size(); ++i)
+        f.chi2[kRailM] +=
+            Rho((u[k]->before[i] + s[k] * dir - u[k]->after[i]).squaredNorm() / var[k]);
+    f.k[kRailM] = 1 + K;
+    f.rail_phi = phi;
+    f.rail_s = s;
+  }
+
+  // axis: one shared centre near the centroid, one angle per push
+  {
+    double c[2] = {shape.centroid.x(), shape.centroid.y()};
+    std::vector<double> th(K);
+    for (int k = 0; k < K; ++k) th[k] = f.free_motion[k].theta;
+    ceres::Problem problem;
+    for (int k = 0; k < K; ++k)
+      for (std::size_t i = 0; i < u[k]->before.size(); ++i)
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AxisResidual, 2, 2, 1>(
+                                     new AxisResidual(u[k]->before[i], u[k]->after[i], sig[k])),
+                                 new ceres::HuberLoss(kHuberA), c, &th[k]);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CenterPrior, 2, 2>(
+                                 new CenterPrior(shape.centroid, o.axis_center_sigma_m)),
+                             nullptr, c);
+    for (int k = 0; k < K; ++k) problem.SetManifold(&th[k], new motion::AngleManifold);
+    Solve(&problem);
+    const Eigen::Vector2d cc(c[0], c[1]);
+    f.chi2[kAxisM] =
+        (cc - shape.centroid).squaredNorm() / (o.axis_center_sigma_m * o.axis_center_sigma_m);
+    for (int k = 0; k < K; ++k) {
+      const Eigen::Rotation2Dd R(th[k]);
+      for (std::size_t i = 0; i < u[k]->before.size(); ++i)
+        f.chi2[kAxisM] +=
+            Rho((R * (u[k]->before[i] - cc) + cc - u[k]->after[i]).squaredNorm() / var[k]);
+    }
+    // The centre is known a priori (the centroid, within the prior), so it
+    // adds no free parameter: an axis is one angle per push.
+    f.k[kAxisM] = K;
+    f.axis_c = cc;
+    f.axis_theta = th;
+  }
+  return f;
+}
+
+// --- Settling rules shared by both classifiers ----------------------------
+
+// Where the child's centroid was after each usable push, relative to where it
+// is now (the last), going back through each push's motion.
+std::vector<Eigen::Vector2d> CentroidOffsets(const std::vector<model::Motion2>& motions,
+                                             const Eigen::Vector2d& now) {
+  std::vector<Eigen::Vector2d> at(motions.size() + 1);
+  at.back() = now;
+  for (std::size_t k = motions.size(); k-- > 0;)
+    at[k] = motion::Apply(motion::Inverse(motions[k]), at[k + 1]);
+  for (auto& a : at) a -= now;
+  return at;
+}
+
+struct Classified {
+  ConstraintType type = ConstraintType::kUnknown;
+  double confidence = 0;
+  std::vector<model::Motion2> motions;  // per usable push
+  Eigen::Vector2d rail_dir{1, 0};
+  Eigen::Vector2d axis_center = Eigen::Vector2d::Zero();
+};
+
+Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u,
+               const ChildShape& shape, const ClassifyOptions& o) {
+  Verdict v;
+  v.usable_pushes = static_cast<int>(u.size());
+  model::Constraint& k = v.constraint;
+  k.type = c.type;
+  k.confidence = c.confidence;
+  auto unsettled = [&](NextPush next, const std::string& why) {
+    k.type = ConstraintType::kUnknown;
+    k.confidence = 0;
+    k.reason = why;
+    v.settled = false;
+    v.next = next;
+    return v;
+  };
+  const Eigen::Vector2d last_dir = u.back()->direction;
+  switch (c.type) {
+    case ConstraintType::kFixed: {
+      if (MaxDirectionSpread(u) < o.min_direction_change_rad)
+        return unsettled(NextPush::kOtherDirection,
+                         "did not move when pushed along " + Vec(last_dir) +
+                             ": fixed, or a rail across that push; needs a push in another "
+                             "direction");
+      if (shape.round) {
+        k.confidence = std::min(k.confidence, o.round_fixed_confidence);
+        k.reason = "round and never turned: fixed, unless an axis the finger could not turn";
+      }
+      break;
+    }
+    case ConstraintType::kRail: {
+      k.direction = c.rail_dir.normalized();
+      double deviation = 0;
+      for (const auto* p : u) deviation = std::max(deviation, LineAngle(p->direction, k.direction));
+      if (shape.round && u.size() < 2 && deviation < 10 * M_PI / 180)
+        return unsettled(NextPush::kOtherDirection,
+                         "slid straight along the push without turning: a rail, or a round free "
+                         "object the finger could not turn; needs a push in another direction");
+      // A short slide leaves the direction uncertain: slide it along the rail.
+      double longest = 0;
+      for (const auto& mo : c.motions) longest = std::max(longest, mo.t.norm());
+      if (longest < o.min_rail_travel_m) {
+        v.next_direction = k.direction;
+        for (const auto& mo : c.motions)
+          if (mo.t.norm() == longest && mo.t.dot(k.direction) < 0) v.next_direction = -k.direction;
+        v.next = NextPush::kAlongRail;
+        v.settled = false;
+        k.type = ConstraintType::kUnknown;
+        k.confidence = 0;
+        char buf[120];
+        std::snprintf(buf, sizeof buf,
+                      "slid only %.1f mm without turning: a rail; sliding it "
+                      "along to measure its direction",
+                      longest * 1e3);
+        k.reason = buf;
+        return v;
+      }
+      const auto off = CentroidOffsets(c.motions, shape.centroid);
+      double lo = 0, hi = 0;
+      for (const auto& d : off) {
+        lo = std::min(lo, k.direction.dot(d));
+        hi = std::max(hi, k.direction.dot(d));
+      }
+      k.rail_limits = Interval{lo, hi};
+      k.reason = "rail limits are the offsets seen so far";
+      break;
+    }
+    case ConstraintType::kAxis:
+      k.center = c.axis_center;
+      break;
+    case ConstraintType::kFree: {
+      bool stopped = false;
+      for (std::size_t i = 0; i < u.size(); ++i)
+        stopped = stopped || u[i]->blocked || u[i]->stalled;
+      if (!stopped) break;
+      // Free motion that the force limit stopped: it met its bounds.
+      k.type = ConstraintType::kBounded;
+      const auto off = CentroidOffsets(c.motions, shape.centroid);
+      Interval x{0, 0}, y{0, 0};
+      for (const auto& d : off) {
+        x = {std::min(x.lo, d.x()), std::max(x.hi, d.x())};
+        y = {std::min(y.lo, d.y()), std::max(y.hi, d.y())};
+      }
+      k.limits_x = x;
+      k.limits_y = y;
+      // The extent is known once pushes in two opposite-ish directions were
+      // stopped (or after three pushes); until then the type is still
+      // bounded, and the explorer pushes back through the centroid.
+      std::vector<Eigen::Vector2d> stops;
+      for (const auto* p : u)
+        if (p->blocked || p->stalled) stops.push_back(p->direction);
+      bool opposite = false;
+      for (std::size_t i = 0; i < stops.size(); ++i)
+        for (std::size_t j = i + 1; j < stops.size(); ++j)
+          opposite = opposite || stops[i].dot(stops[j]) < -0.5;
+      k.reason = "bounded: limits are the offsets seen so far";
+      if (!opposite && u.size() < 3) {
+        v.settled = false;
+        v.next = NextPush::kBoundedSide;
+        v.next_direction = -stops.back();
+        return v;
+      }
+      break;
+    }
+    default:
+      break;
+  }
+  v.settled = true;
+  v.next = NextPush::kNone;
+  return v;
+}
+
+}  // namespace
+
+bool ClassifyOptions::IsValid(std::string* why) const {
+  auto bad = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (!(sigma_m > 0 && std::isfinite(sigma_m))) return bad("sigma_m must be finite and > 0");
+  if (!(scale_error >= 0 && scale_error < 0.5)) return bad("scale_error must be in [0, 0.5)");
+  if (!(axis_center_sigma_m > 0)) return bad("axis_center_sigma_m must be > 0");
+  if (!(min_direction_change_rad > 0 && min_direction_change_rad <= M_PI / 2))
+    return bad("min_direction_change_rad must be in (0, pi/2]");
+  if (!(paper_threshold_m > 0)) return bad("paper_threshold_m must be > 0");
+  if (!(round_fixed_confidence >= 0 && round_fixed_confidence <= 1))
+    return bad("round_fixed_confidence must be in [0, 1]");
+  if (min_marks < 2) return bad("min_marks must be >= 2");
+  return true;
+}
+
+Verdict ClassifyByModelSelection(const std::vector<PushObservation>& pushes,
+                                 const ChildShape& shape, const ClassifyOptions& o) {
+  Verdict none;
+  none.bic = {kInf, kInf, kInf, kInf};
+  std::string why;
+  if (!o.IsValid(&why)) {
+    none.constraint.reason = "classifier options: " + why;
+    return none;
+  }
+  const auto u = UsablePushes(pushes, o.min_marks);
+  if (u.empty()) {
+    none.constraint.reason = pushes.empty()
+                                 ? "not pushed yet"
+                                 : "no push saw at least " + std::to_string(o.min_marks) +
+                                       " of its marks before and after";
+    return none;
+  }
+  const Fits f = FitAll(u, shape, o);
+  std::array<double, 4> bic{};
+  int best = 0;
+  for (int m = 0; m < 4; ++m) {
+    bic[m] = f.chi2[m] + f.k[m] * std::log(std::max(1, f.n));
+    if (bic[m] < bic[best]) best = m;
+  }
+  double z = 0;
+  for (int m = 0; m < 4; ++m) z += std::exp(-0.5 * (bic[m] - bic[best]));
+  Classified c;
+  c.confidence = 1.0 / z;
+  const ConstraintType types[4] = {ConstraintType::kFixed, ConstraintType::kRail,
+                                   ConstraintType::kAxis, ConstraintType::kFree};
+  c.type = types[best];
+  c.rail_dir = {std::cos(f.rail_phi), std::sin(f.rail_phi)};
+  c.axis_center = f.axis_c;
+  // The motions each push made under the chosen model (for limits).
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    model::Motion2 m;
+    if (best == kRailM) {
+      m.t = f.rail_s[k] * c.rail_dir;
+    } else if (best == kAxisM) {
+      m.theta = f.axis_theta[k];
+      m.t = f.axis_c - Eigen::Rotation2Dd(m.theta) * f.axis_c;
+    } else if (best == kFreeM) {
+      m = f.free_motion[k];
+    }
+    c.motions.push_back(m);
+  }
+  Verdict v = Settle(c, u, shape, o);
+  v.bic = bic;
+  return v;
+}
+
+Verdict ClassifyPaper(const std::vector<PushObservation>& pushes, const ChildShape& shape,
+                      const ClassifyOptions& o) {
+  Verdict none;
+  none.bic = {kInf, kInf, kInf, kInf};
+  std::string why;
+  if (!o.IsValid(&why)) {
+    none.constraint.reason = "classifier options: " + why;
+    return none;
+  }
+  const auto u = UsablePushes(pushes, std::max(3, o.min_marks));  // formula (1) needs three
+  if (u.empty()) {
+    none.constraint.reason =
+        pushes.empty() ? "not pushed yet" : "no push saw three of its marks before and after";
+    return none;
+  }
+  Classified c;
+  bool any_free = false, any_axis = false, any_rail = false;
+  for (const auto* p : u) {
+    auto fit = motion::FitFormula1(p->before, p->after);
+    const model::Motion2 m = fit.ok() ? fit.value->motion : model::Motion2{};
+    c.motions.push_back(m);
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+    for (const auto& q : p->before) centre += q;
+    centre /= static_cast<double>(p->before.size());
+    double radius = 0;
+    for (const auto& q : p->before) radius = std::max(radius, (q - centre).norm());
+    const double moved = (motion::Apply(m, centre) - centre).norm();
+    const double turned = std::abs(m.theta) * radius;
+    const bool t = moved > o.paper_threshold_m, r = turned > o.paper_threshold_m;
+    if (t && r) {
+      any_free = true;
+    } else if (r) {
+      any_axis = true;
+      // The motion's fixed point: (I - R) c = t.
+      const Eigen::Matrix2d I_R =
+          Eigen::Matrix2d::Identity() - Eigen::Rotation2Dd(m.theta).matrix();
+      c.axis_center = I_R.fullPivLu().solve(m.t);
+    } else if (t) {
+      any_rail = true;
+      const Eigen::Vector2d d = motion::Apply(m, centre) - centre;
+      c.rail_dir = d.normalized();
+    }
+  }
+  c.type = any_free   ? ConstraintType::kFree
+           : any_axis ? ConstraintType::kAxis
+           : any_rail ? ConstraintType::kRail
+                      : ConstraintType::kFixed;
+  c.confidence = 0.9;  // the paper gives none: a fixed stand-in
+  return Settle(c, u, shape, o);
+}
+
+}  // namespace hv::learn

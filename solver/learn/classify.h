@@ -1,0 +1,83 @@
+#pragma once
+// How is an object held by its parent? The paper's Fig. 9 classes from the
+// pushes made on it, two ways:
+//
+//  - ClassifyByModelSelection (ours): every class is a motion model of the
+//    child's marks in its parent's frame, fitted robustly with Ceres over all
+//    pushes at once (shared rail direction, shared axis centre); the class is
+//    the one with the lowest BIC (chi-square with the measured mark noise plus
+//    k ln n), so extra freedom must pay for itself, as the ROS `articulation`
+//    models choose. The confidence is the BIC posterior weight.
+//  - ClassifyPaper (the baseline): formula (1) and the paper's 5 mm
+//    threshold on translation and on the rotation seen at the marks.
+//
+// Both share the rules that settle an arc (Fig. 9's priorities): stillness
+// only means `fixed` after pushes in two directions at least 60 degrees
+// apart (a rail across the first push would also stay still); a free motion
+// that the force limit stopped, or that stopped translating while the finger
+// still pushed, is `bounded`, whose limits need a push towards each side; a round object that never
+// moved may be an axis the finger could not turn, so its `fixed` is never confident.
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "solver/core/constraint_type.h"
+#include "solver/model/model.h"
+#include "solver/motion/rigid_fit.h"
+
+namespace hv::learn {
+
+/// One push on an arc's child as the classifier sees it.
+struct PushObservation {
+  motion::Points2 before, after;        ///< the child's marks, parent frame before the push
+  Eigen::Vector2d direction{1.0, 0.0};  ///< of the finger, world, unit
+  bool blocked = false;                 ///< the force limit stopped the finger
+  /// The child stopped translating while the finger still pushed it (it only
+  /// turned on): it met a bound that the force limit did not notice.
+  bool stalled = false;
+  bool touched = true;  ///< the finger met the child
+  /// How far the child's marks moved in the world: the mark-to-world mapping's
+  /// scale error (ClassifyOptions::scale_error) grows with it.
+  double world_motion_m = 0.0;
+};
+
+/// What the object looks like to the classifier, as last observed.
+struct ChildShape {
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  ///< world (parent frame)
+  bool round = false;  ///< a disk-like footprint: a push's normal force passes its centre
+};
+
+struct ClassifyOptions {
+  double sigma_m = 1e-4;               ///< noise of one residual component
+  double scale_error = 0.002;          ///< relative error of mark motions (heights, calibration)
+  double axis_center_sigma_m = 0.003;  ///< an axis turns about its centroid, within this
+  double min_direction_change_rad = M_PI / 3;
+  double paper_threshold_m = 0.005;     ///< the paper's 5 mm (ClassifyPaper only)
+  double round_fixed_confidence = 0.5;  ///< the most a round object's stillness is worth
+  int min_marks = 2;                    ///< fewer marks seen: the push says nothing
+  double min_rail_travel_m = 0.005;     ///< a rail slid less than this is slid along again
+  bool IsValid(std::string* why) const;
+};
+
+enum class NextPush { kNone, kRetry, kOtherDirection, kBoundedSide, kAlongRail };
+
+struct Verdict {
+  model::Constraint constraint;  ///< type, confidence, parameters, reason
+  bool settled = false;
+  NextPush next = NextPush::kRetry;
+  Eigen::Vector2d next_direction = Eigen::Vector2d::Zero();  ///< kBoundedSide, kAlongRail
+  /// BIC of fixed, rail, axis, free (model selection only; +inf when not fitted).
+  std::array<double, 4> bic{};
+  int usable_pushes = 0;
+};
+
+Verdict ClassifyByModelSelection(const std::vector<PushObservation>& pushes,
+                                 const ChildShape& shape, const ClassifyOptions& options = {});
+
+Verdict ClassifyPaper(const std::vector<PushObservation>& pushes, const ChildShape& shape,
+                      const ClassifyOptions& options = {});
+
+}  // namespace hv::learn

@@ -1,0 +1,194 @@
+#include "solver/learn/model_update.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "solver/decompose/decompose.h"
+
+namespace hv::learn {
+namespace {
+
+void BoxOf(const Polygon2& fp, model::Node* n) {
+  if (fp.empty()) return;
+  Eigen::Vector2d lo = fp[0], hi = fp[0];
+  for (const auto& p : fp) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  n->bbox_min.head<2>() = lo;
+  n->bbox_max.head<2>() = hi;
+}
+
+std::string NextObjectId(const model::Model& m) {
+  int top = 0;
+  for (const auto& n : m.nodes)
+    if (n.id.size() > 1 && n.id[0] == 'o') top = std::max(top, std::atoi(n.id.c_str() + 1));
+  return "o" + std::to_string(top + 1);
+}
+
+}  // namespace
+
+Eigen::Vector2d PolygonCentroid(const Polygon2& p) {
+  double a = 0;
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Eigen::Vector2d& u = p[i];
+    const Eigen::Vector2d& v = p[(i + 1) % p.size()];
+    const double w = u.x() * v.y() - v.x() * u.y();
+    a += w;
+    c += w * (u + v);
+  }
+  if (std::abs(a) < 1e-15) {
+    c.setZero();
+    for (const auto& q : p) c += q;
+    return c / static_cast<double>(std::max<std::size_t>(1, p.size()));
+  }
+  return c / (3 * a);
+}
+
+Polygon2 MovePolygon(const Polygon2& poly, const model::Motion2& m) {
+  Polygon2 out;
+  out.reserve(poly.size());
+  for (const auto& p : poly) out.push_back(motion::Apply(m, p));
+  return out;
+}
+
+void MoveNode(model::Node* n, const model::Motion2& m) {
+  const Eigen::Vector2d c = motion::Apply(m, n->centroid.head<2>());
+  n->centroid.head<2>() = c;
+  n->footprint = MovePolygon(n->footprint, m);
+  BoxOf(n->footprint, n);
+  for (auto& mk : n->markers) mk.head<2>() = motion::Apply(m, mk.head<2>());
+}
+
+std::optional<std::vector<std::size_t>> FindSecondMotion(const motion::Points2& before,
+                                                         const motion::Points2& after,
+                                                         double sigma) {
+  const std::size_t n = before.size();
+  if (n < 4 || after.size() != n) return std::nullopt;
+  const double gate = 6 * sigma;
+  auto all = motion::FitClosedForm(before, after);
+  if (all.ok()) {
+    bool one = true;
+    for (std::size_t i = 0; i < n; ++i)
+      one = one && (motion::Apply(all.value->motion, before[i]) - after[i]).norm() <= gate;
+    if (one) return std::nullopt;
+  }
+  // Every pair of marks proposes a motion; keep the one most marks follow.
+  std::vector<std::size_t> best;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      auto f = motion::FitClosedForm({before[i], before[j]}, {after[i], after[j]});
+      if (!f.ok()) continue;
+      std::vector<std::size_t> in;
+      for (std::size_t k = 0; k < n; ++k)
+        if ((motion::Apply(f.value->motion, before[k]) - after[k]).norm() <= gate) in.push_back(k);
+      if (in.size() > best.size()) best = in;
+    }
+  }
+  if (best.size() < 2 || n - best.size() < 2) return std::nullopt;
+  // The rest must move as one too, or this is noise rather than two bodies.
+  motion::Points2 rb, ra;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (std::find(best.begin(), best.end(), k) != best.end()) continue;
+    rb.push_back(before[k]);
+    ra.push_back(after[k]);
+  }
+  auto rest = motion::FitClosedForm(rb, ra);
+  if (!rest.ok()) return std::nullopt;
+  for (std::size_t k = 0; k < rb.size(); ++k)
+    if ((motion::Apply(rest.value->motion, rb[k]) - ra[k]).norm() > gate) return std::nullopt;
+  return best;
+}
+
+Result<SplitOutcome> SplitNode(model::Model* m, const std::string& id, const motion::Points2& a,
+                               const motion::Points2& b) {
+  using R = Result<SplitOutcome>;
+  auto node_it = std::find_if(m->nodes.begin(), m->nodes.end(),
+                              [&](const model::Node& n) { return n.id == id; });
+  if (node_it == m->nodes.end() || node_it->kind != model::NodeKind::kObject)
+    return R::Fail("split: no object \"" + id + "\"");
+  if (a.size() < 2 || b.size() < 2) return R::Fail("split: each part needs two marks");
+  // The separating line with the widest margin (directions every half degree).
+  double best_margin = -std::numeric_limits<double>::infinity();
+  Eigen::Vector2d normal(1, 0);
+  double offset = 0;
+  for (int k = 0; k < 360; ++k) {
+    const double ang = M_PI * k / 360.0;
+    const Eigen::Vector2d u(std::cos(ang), std::sin(ang));
+    for (double sign : {1.0, -1.0}) {
+      const Eigen::Vector2d v = sign * u;
+      double amax = -std::numeric_limits<double>::infinity(),
+             bmin = std::numeric_limits<double>::infinity();
+      for (const auto& p : a) amax = std::max(amax, v.dot(p));
+      for (const auto& p : b) bmin = std::min(bmin, v.dot(p));
+      if (bmin - amax > best_margin) {
+        best_margin = bmin - amax;
+        normal = v;
+        offset = 0.5 * (amax + bmin);
+      }
+    }
+  }
+  if (best_margin <= 0) return R::Fail("split: no straight line separates the two mark groups");
+
+  model::Node old = *node_it;
+  model::Node na = old, nb = old;
+  nb.id = NextObjectId(*m);
+  na.footprint = decompose::ClipToHalfPlane(old.footprint, normal, offset);
+  nb.footprint = decompose::ClipToHalfPlane(old.footprint, -normal, -offset);
+  if (na.footprint.size() < 3 || nb.footprint.size() < 3)
+    return R::Fail("split: the separating line misses the footprint");
+  const double area = std::abs(SignedArea(old.footprint));
+  for (model::Node* n : {&na, &nb}) {
+    const double share = area > 0 ? std::abs(SignedArea(n->footprint)) / area : 0.5;
+    n->volume = old.volume * share;
+    n->centroid.head<2>() = PolygonCentroid(n->footprint);
+    BoxOf(n->footprint, n);
+    n->markers.clear();
+    n->mass.reset();
+  }
+  for (const auto& mk : old.markers)
+    (normal.dot(mk.head<2>()) <= offset ? na : nb).markers.push_back(mk);
+  *node_it = na;
+  m->nodes.push_back(nb);
+
+  // Arcs: the support arc is copied; children and neighbours go to the part
+  // they lie over or nearest.
+  auto side_of = [&](const Eigen::Vector2d& p) { return normal.dot(p) <= offset ? na.id : nb.id; };
+  std::vector<model::Arc> added;
+  for (auto& arc : m->arcs) {
+    if (arc.kind == model::ArcKind::kSupport && arc.child == id) {
+      model::Arc copy = arc;
+      copy.child = nb.id;
+      copy.contact_polygon = decompose::ClipToHalfPlane(arc.contact_polygon, -normal, -offset);
+      arc.contact_polygon = decompose::ClipToHalfPlane(arc.contact_polygon, normal, offset);
+      added.push_back(copy);
+    } else if (arc.kind == model::ArcKind::kSupport && arc.parent == id) {
+      const model::Node* child = m->FindNode(arc.child);
+      if (child) arc.parent = side_of(child->centroid.head<2>());
+    } else if (arc.kind == model::ArcKind::kAdjacent && (arc.a == id || arc.b == id)) {
+      const std::string other = arc.a == id ? arc.b : arc.a;
+      const model::Node* o = m->FindNode(other);
+      const std::string part = o ? side_of(o->centroid.head<2>()) : na.id;
+      (arc.a == id ? arc.a : arc.b) = part;
+    }
+  }
+  for (auto& arc : added) m->arcs.push_back(arc);
+  m->arcs.push_back(model::Arc::Adjacent(na.id, nb.id));
+  // Free arcs: a part that nothing stands on can be picked up.
+  m->arcs.erase(std::remove_if(m->arcs.begin(), m->arcs.end(),
+                               [&](const model::Arc& x) {
+                                 return x.kind == model::ArcKind::kFree && x.child == id;
+                               }),
+                m->arcs.end());
+  for (const std::string& part : {na.id, nb.id}) {
+    bool carries = false;
+    for (const auto& arc : m->arcs)
+      carries = carries || (arc.kind == model::ArcKind::kSupport && arc.parent == part);
+    if (!carries) m->arcs.push_back(model::Arc::Free(part));
+  }
+  return R::Ok({na.id, nb.id});
+}
+
+}  // namespace hv::learn

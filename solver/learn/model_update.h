@@ -1,0 +1,46 @@
+#pragma once
+// Keeping the graph true to what the pushes showed: objects move (their
+// geometry follows the measured rigid motion), and what the volume saw as one
+// object splits in two when its marks move with two different rigid motions
+// (the paper's 6.1: two touching blocks of the same height).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "solver/core/result.h"
+#include "solver/model/model.h"
+#include "solver/motion/rigid_fit.h"
+
+namespace hv::learn {
+
+/// Moves an object node's centroid, box, footprint and marks by a world motion.
+void MoveNode(model::Node* node, const model::Motion2& motion);
+
+/// Moves a polygon by a world motion.
+Polygon2 MovePolygon(const Polygon2& polygon, const model::Motion2& motion);
+
+/// Indices of the marks that move with one rigid motion when the marks as a
+/// whole do not (the other group is the rest): nullopt when one motion
+/// explains them all within `sigma_m`, or when neither group would hold two marks.
+std::optional<std::vector<std::size_t>> FindSecondMotion(const motion::Points2& before,
+                                                         const motion::Points2& after,
+                                                         double sigma_m);
+
+struct SplitOutcome {
+  std::string kept;   ///< the node's id, now the part holding group a
+  std::string added;  ///< the new node, holding group b
+};
+
+/// Splits object `id` along the line that best separates the marks of group
+/// a from those of group b (their positions when the node's geometry was
+/// measured): footprints, contact polygons, volumes and marks are divided,
+/// the new node gets a support arc like the old one (unknown), the two an
+/// adjacency arc; arcs to the old node go to the part they concern.
+Result<SplitOutcome> SplitNode(model::Model* model, const std::string& id,
+                               const motion::Points2& group_a, const motion::Points2& group_b);
+
+/// The area centroid of a polygon (the vertex mean for a degenerate one).
+Eigen::Vector2d PolygonCentroid(const Polygon2& polygon);
+
+}  // namespace hv::learn

@@ -1,0 +1,222 @@
+#include "solver/learn/push_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "solver/decompose/decompose.h"
+
+namespace hv::learn {
+namespace {
+
+struct Obstacle {
+  std::string id;
+  Polygon2 footprint;
+};
+
+double Distance(const Polygon2& poly, const Eigen::Vector2d& p, Eigen::Vector2d* on = nullptr) {
+  if (poly.size() >= 3 && PolygonContains(poly, p)) {
+    if (on) *on = p;
+    return 0.0;
+  }
+  Eigen::Vector2d a, b;
+  const double d = decompose::ConvexDistance(poly, Polygon2{p}, &a, &b);
+  if (on) *on = a;
+  return d;
+}
+
+Eigen::Vector2d Centroid(const Polygon2& p) {
+  double a = 0;
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Eigen::Vector2d& u = p[i];
+    const Eigen::Vector2d& v = p[(i + 1) % p.size()];
+    const double w = u.x() * v.y() - v.x() * u.y();
+    a += w;
+    c += w * (u + v);
+  }
+  if (std::abs(a) < 1e-15) {
+    for (const auto& q : p) c += q;
+    return c / std::max<std::size_t>(1, p.size());
+  }
+  return c / (3 * a);
+}
+
+double LineAngle(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return std::acos(std::min(1.0, std::abs(a.normalized().dot(b.normalized()))));
+}
+
+}  // namespace
+
+bool PlannerOptions::IsValid(std::string* why) const {
+  auto bad = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (!(finger_radius_m > 0) || !(standoff_m > 0) || !(clearance_m >= 0))
+    return bad("finger radius and standoff must be > 0, clearance >= 0");
+  if (!(finger_friction > 0) || !(workspace_half_m > 0) || !(reach_m > 0))
+    return bad("finger friction, workspace and reach must be > 0");
+  if (directions < 4 || offsets < 3) return bad("directions >= 4 and offsets >= 3");
+  return true;
+}
+
+bool IsRound(const Polygon2& fp) {
+  if (fp.size() < 3) return false;
+  const Eigen::Vector2d c = Centroid(fp);
+  double r = 0;
+  for (const auto& p : fp) r = std::max(r, (p - c).norm());
+  // A disk fills the circle through its farthest point; a square fills 64% of
+  // it, a voxel disk's hull about 95%.
+  return r > 0 && std::abs(SignedArea(fp)) / (M_PI * r * r) > 0.85;
+}
+
+Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const PushIntent& intent,
+                          const PlannerOptions& o) {
+  using R = Result<PushPlan>;
+  std::string why;
+  if (!o.IsValid(&why)) return R::Fail("push planner: " + why);
+  const model::Node* node = m.FindNode(id);
+  const model::Arc* support = m.SupportOf(id);
+  if (!node || node->kind != model::NodeKind::kObject || !support)
+    return R::Fail("push planner: no object \"" + id + "\" in the model");
+  if (node->footprint.size() < 3) return R::Fail("push planner: \"" + id + "\" has no footprint");
+  if (!intent.direction.allFinite() || !(intent.travel_m > 0))
+    return R::Fail("push planner: the intent's direction must be finite and travel > 0");
+
+  const Polygon2& fp = node->footprint;
+  const Eigen::Vector2d c = Centroid(fp);
+  const double base = support->contact_height.value_or(0.0);
+  const double z = base + 0.5 * (node->top_height - base);
+  // What the finger could hit at its height.
+  std::vector<Obstacle> obstacles;
+  for (const auto& a : m.arcs) {
+    if (a.kind != model::ArcKind::kSupport || a.child == id) continue;
+    const model::Node* n = m.FindNode(a.child);
+    if (!n || n->footprint.size() < 3) continue;
+    const double b = a.contact_height.value_or(0.0);
+    if (z >= b - 0.001 && z <= n->top_height + 0.001) obstacles.push_back({n->id, n->footprint});
+  }
+  double reach = 0;
+  for (const auto& p : fp) reach = std::max(reach, (p - c).norm());
+  const double r = o.finger_radius_m;
+  const double friction_angle = std::atan(o.finger_friction);
+
+  struct Candidate {
+    PushPlan plan;
+    double score = -1;
+  };
+  Candidate best, best_any;
+  auto consider = [&](const Eigen::Vector2d& d, double offset, double direction_bonus) {
+    const Eigen::Vector2d e(-d.y(), d.x());
+    const Eigen::Vector2d origin = c + offset * e;
+    auto gap = [&](double s) { return Distance(fp, origin + s * d) - r; };
+    double s0 = -(reach + o.standoff_m + 2 * r);
+    if (gap(s0) <= 0) return;
+    // Ternary search for the closest approach, then bisection for first contact.
+    double lo = s0, hi = reach;
+    for (int i = 0; i < 60; ++i) {
+      const double a = lo + (hi - lo) / 3, b = hi - (hi - lo) / 3;
+      if (gap(a) < gap(b)) {
+        hi = b;
+      } else {
+        lo = a;
+      }
+    }
+    double s_in = 0.5 * (lo + hi);
+    if (gap(s_in) > -0.0005) return;  // grazes or misses
+    double s_out = s0;
+    for (int i = 0; i < 50; ++i) {
+      const double mid = 0.5 * (s_out + s_in);
+      (gap(mid) > 0 ? s_out : s_in) = mid;
+    }
+    const Eigen::Vector2d finger = origin + s_out * d;
+    Eigen::Vector2d on;
+    Distance(fp, finger, &on);
+    Eigen::Vector2d n = finger - on;
+    if (n.norm() < 1e-9) return;
+    n.normalize();  // outward
+    // The contact force lies in the friction cone about -n, nearest the push.
+    const double alpha = std::acos(std::clamp(d.dot(-n), -1.0, 1.0));
+    if (alpha > 1.2) return;  // too oblique: the finger would glance off
+    Eigen::Vector2d f = d;
+    if (alpha > friction_angle) {
+      const double side = (-n).x() * d.y() - (-n).y() * d.x() > 0 ? 1.0 : -1.0;
+      f = Eigen::Rotation2Dd(side * friction_angle) * (-n);
+    }
+    const Eigen::Vector2d lever = on - c;
+    const double arm = std::abs(lever.x() * f.y() - lever.y() * f.x());
+    // The finger's path from its start to the contact touches nothing else.
+    const Eigen::Vector2d start = finger - o.standoff_m * d;
+    if (std::abs(start.x()) > o.workspace_half_m || std::abs(start.y()) > o.workspace_half_m)
+      return;
+    if (Eigen::Vector3d(start.x(), start.y(), z).norm() > o.reach_m) return;
+    for (const auto& ob : obstacles)
+      for (double s = 0; s <= o.standoff_m + 1e-9; s += 0.002)
+        if (Distance(ob.footprint, start + s * d) <= r + o.clearance_m) return;
+    // The object, moved by the push, stays in its free space and off its neighbours.
+    bool keeps = true;
+    const Eigen::Vector2d shift = (intent.travel_m + 0.005) * d;
+    Polygon2 moved = fp;
+    for (auto& p : moved) p += shift;
+    if (support->free_space && support->free_space->size() >= 3)
+      for (const auto& p : moved) keeps = keeps && PolygonContains(*support->free_space, p);
+    for (const auto& ob : obstacles)
+      keeps = keeps && decompose::ConvexDistance(moved, ob.footprint) > o.clearance_m;
+    PushPlan plan;
+    plan.start = {start.x(), start.y(), z};
+    plan.direction = d;
+    plan.travel_m = intent.travel_m;
+    plan.contact = on;
+    plan.moment_arm_m = arm;
+    plan.keeps_free_space = keeps;
+    // Prefer the larger arm; among near-equal arms, a contact nearer the
+    // middle of a face (it does not slip off a corner) and the asked-for bonus.
+    const double score = arm + 0.2 * direction_bonus * reach - 0.05 * std::abs(offset);
+    if (score > best_any.score) best_any = {plan, score};
+    if (keeps && score > best.score) best = {plan, score};
+  };
+
+  if (intent.kind == PushIntent::Kind::kThroughCentroid) {
+    const Eigen::Vector2d d = intent.direction.normalized();
+    for (double off : {0.0, 0.004, -0.004, 0.008, -0.008}) consider(d, off, 0.0);
+  } else {
+    std::vector<Eigen::Vector2d> dirs;
+    for (int k = 0; k < o.directions; ++k) {
+      const double a = 2 * M_PI * k / o.directions;
+      dirs.emplace_back(std::cos(a), std::sin(a));
+    }
+    for (std::size_t i = 0; i < fp.size(); ++i) {  // every face's inward normal
+      const Eigen::Vector2d edge = fp[(i + 1) % fp.size()] - fp[i];
+      if (edge.norm() > 0.01)
+        dirs.push_back(Eigen::Vector2d(edge.y(), -edge.x()).normalized() * -1);
+    }
+    for (const auto& d : dirs) {
+      double bonus = 0;
+      if (intent.kind == PushIntent::Kind::kNewDirection) {
+        double nearest = M_PI / 2;
+        for (const auto& a : intent.avoid) nearest = std::min(nearest, LineAngle(a, d));
+        if (nearest < o.min_direction_change_rad) continue;
+        bonus = nearest / (M_PI / 2);
+      }
+      const Eigen::Vector2d e(-d.y(), d.x());
+      double wlo = std::numeric_limits<double>::infinity(), whi = -wlo;
+      for (const auto& p : fp) {
+        wlo = std::min(wlo, e.dot(p - c));
+        whi = std::max(whi, e.dot(p - c));
+      }
+      const double margin = std::max(0.006, 0.15 * (whi - wlo));
+      for (int k = 0; k < o.offsets; ++k) {
+        const double off = wlo + margin + (whi - wlo - 2 * margin) * k / (o.offsets - 1);
+        if (off > whi - margin + 1e-12) break;
+        consider(d, off, bonus);
+      }
+    }
+  }
+  if (best.score >= 0) return R::Ok(best.plan);
+  if (best_any.score >= 0) return R::Ok(best_any.plan);
+  return R::Fail("push planner: no reachable contact on \"" + id +
+                 "\" whose approach is clear of the other objects");
+}
+
+}  // namespace hv::learn

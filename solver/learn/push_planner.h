@@ -1,0 +1,60 @@
+#pragma once
+// Where and which way to push an object (the paper's 5.2): the finger path
+// that gives the largest moment about the object's centroid, so one push
+// shows all three degrees of freedom, subject to what a real finger needs:
+// it starts outside every object, reaches the contact without touching
+// anything else at its height, and pushes the object into its free space
+// rather than into a neighbour. Later pushes follow the classifier's asks:
+// another direction (rail against fixed), or a side of a bounded object.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "solver/core/result.h"
+#include "solver/model/model.h"
+
+namespace hv::learn {
+
+struct PushIntent {
+  enum class Kind {
+    kMaxMoment,        ///< the first push
+    kNewDirection,     ///< max moment, at least 60 degrees from every direction in `avoid`
+    kThroughCentroid,  ///< along `direction` through the centroid (a bounded side)
+  };
+  Kind kind = Kind::kMaxMoment;
+  std::vector<Eigen::Vector2d> avoid;
+  Eigen::Vector2d direction{1.0, 0.0};
+  double travel_m = 0.02;  ///< finger travel after contact
+};
+
+struct PlannerOptions {
+  double finger_radius_m = 0.005;
+  double standoff_m = 0.02;        ///< the finger starts this far before the contact
+  double clearance_m = 0.002;      ///< from anything it must not touch
+  double finger_friction = 0.5;    ///< assumed: sets which contacts can turn a round object
+  double workspace_half_m = 0.35;  ///< the finger stays over the table (+ margin)
+  double reach_m = 1.2;            ///< from the arm base under the table centre
+  double min_direction_change_rad = M_PI / 3;
+  int directions = 36;
+  int offsets = 21;
+  bool IsValid(std::string* why) const;
+};
+
+struct PushPlan {
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();  ///< finger centre, outside every object
+  Eigen::Vector2d direction{1.0, 0.0};
+  double travel_m = 0.02;
+  Eigen::Vector2d contact = Eigen::Vector2d::Zero();  ///< expected contact on the footprint
+  double moment_arm_m = 0.0;                          ///< of the expected contact force
+  bool keeps_free_space = true;                       ///< false when no push avoided its neighbours
+};
+
+Result<PushPlan> PlanPush(const model::Model& model, const std::string& object,
+                          const PushIntent& intent, const PlannerOptions& options = {});
+
+/// True when the footprint is disk-like (a push's normal force passes its centre).
+bool IsRound(const Polygon2& footprint);
+
+}  // namespace hv::learn

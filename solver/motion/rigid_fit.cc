@@ -1,0 +1,198 @@
+#include "solver/motion/rigid_fit.h"
+
+#include <cmath>
+
+#include <ceres/ceres.h>
+#include <Eigen/Dense>
+
+#include "solver/motion/angle_manifold.h"
+
+namespace hv::motion {
+namespace {
+
+using R = Result<MotionFit>;
+
+std::string CheckPairs(const Points2& before, const Points2& after, std::size_t needed) {
+  if (before.size() != after.size()) return "before and after differ in number of marks";
+  if (before.size() < needed)
+    return "needs at least " + std::to_string(needed) + " marks, got " +
+           std::to_string(before.size());
+  for (std::size_t i = 0; i < before.size(); ++i)
+    if (!before[i].allFinite() || !after[i].allFinite()) return "a mark position is not finite";
+  return "";
+}
+
+double Rms(const model::Motion2& m, const Points2& before, const Points2& after) {
+  double s = 0;
+  for (std::size_t i = 0; i < before.size(); ++i)
+    s += (Apply(m, before[i]) - after[i]).squaredNorm();
+  return std::sqrt(s / before.size());
+}
+
+// Residual of one correspondence in units of sigma.
+struct MarkResidual {
+  MarkResidual(const Eigen::Vector2d& p, const Eigen::Vector2d& q, double sigma)
+      : p_(p), q_(q), inv_sigma_(1.0 / sigma) {}
+  template <typename T>
+  bool operator()(const T* theta, const T* t, T* r) const {
+    const T c = cos(theta[0]), s = sin(theta[0]);
+    r[0] = (c * p_.x() - s * p_.y() + t[0] - q_.x()) * inv_sigma_;
+    r[1] = (s * p_.x() + c * p_.y() + t[1] - q_.y()) * inv_sigma_;
+    return true;
+  }
+  Eigen::Vector2d p_, q_;
+  double inv_sigma_;
+};
+
+}  // namespace
+
+double WrapAngle(double a) {
+  a = std::remainder(a, 2 * M_PI);
+  return a <= -M_PI ? a + 2 * M_PI : a;
+}
+
+Eigen::Vector2d Apply(const model::Motion2& m, const Eigen::Vector2d& p) {
+  return Eigen::Rotation2Dd(m.theta) * p + m.t;
+}
+
+model::Motion2 Compose(const model::Motion2& a, const model::Motion2& b) {
+  model::Motion2 out;
+  out.theta = WrapAngle(a.theta + b.theta);
+  out.t = Eigen::Rotation2Dd(a.theta) * b.t + a.t;
+  return out;
+}
+
+model::Motion2 Inverse(const model::Motion2& m) {
+  model::Motion2 out;
+  out.theta = WrapAngle(-m.theta);
+  out.t = -(Eigen::Rotation2Dd(-m.theta) * m.t);
+  return out;
+}
+
+Result<MotionFit> FitFormula1(const Points2& before, const Points2& after) {
+  if (auto why = CheckPairs(before, after, 3); !why.empty()) return R::Fail("formula (1): " + why);
+  const int n = static_cast<int>(before.size());
+  Eigen::Matrix3Xd A(3, n), Ap(3, n);
+  for (int i = 0; i < n; ++i) {
+    A.col(i) << before[i], 1.0;
+    Ap.col(i) << after[i], 1.0;
+  }
+  const Eigen::Matrix3d AAt = A * A.transpose();
+  // A A^T is singular when the marks lie on one line (their scatter matrix
+  // is): the affine fit is then undetermined.
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : before) mean += p;
+  mean /= n;
+  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+  for (const auto& p : before) scatter += (p - mean) * (p - mean).transpose();
+  if (scatter.determinant() <= 1e-6 * scatter.trace() * scatter.trace())
+    return R::Fail("formula (1): the marks lie on one line");
+  const Eigen::Matrix3d Rt = Ap * A.transpose() * AAt.inverse();
+  MotionFit f;
+  // Nearest rotation to the 2x2 linear part (its polar factor's angle).
+  f.motion.theta = std::atan2(Rt(1, 0) - Rt(0, 1), Rt(0, 0) + Rt(1, 1));
+  // Translation that best fits the rotated marks (the affine t absorbs shear otherwise).
+  Eigen::Vector2d cb = Eigen::Vector2d::Zero(), ca = Eigen::Vector2d::Zero();
+  for (int i = 0; i < n; ++i) {
+    cb += before[i];
+    ca += after[i];
+  }
+  cb /= n;
+  ca /= n;
+  f.motion.t = ca - Eigen::Rotation2Dd(f.motion.theta) * cb;
+  f.motion.rms_residual_m = Rms(f.motion, before, after);
+  f.used = n;
+  return R::Ok(f);
+}
+
+Result<MotionFit> FitClosedForm(const Points2& before, const Points2& after) {
+  if (auto why = CheckPairs(before, after, 2); !why.empty()) return R::Fail("rigid fit: " + why);
+  const int n = static_cast<int>(before.size());
+  Eigen::Vector2d cb = Eigen::Vector2d::Zero(), ca = Eigen::Vector2d::Zero();
+  for (int i = 0; i < n; ++i) {
+    cb += before[i];
+    ca += after[i];
+  }
+  cb /= n;
+  ca /= n;
+  double sxx = 0, sxy = 0, spread = 0;  // sum of dot and cross products of centred pairs
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d p = before[i] - cb, q = after[i] - ca;
+    sxx += p.dot(q);
+    sxy += p.x() * q.y() - p.y() * q.x();
+    spread += p.squaredNorm();
+  }
+  if (spread < 1e-12) return R::Fail("rigid fit: the marks coincide");
+  MotionFit f;
+  f.motion.theta = std::atan2(sxy, sxx);
+  f.motion.t = ca - Eigen::Rotation2Dd(f.motion.theta) * cb;
+  f.motion.rms_residual_m = Rms(f.motion, before, after);
+  f.used = n;
+  return R::Ok(f);
+}
+
+bool RobustFitOptions::IsValid(std::string* why) const {
+  auto bad = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (!(sigma_m > 0 && std::isfinite(sigma_m))) return bad("sigma_m must be finite and > 0");
+  if (!(loss_scale > 0 && std::isfinite(loss_scale))) return bad("loss_scale must be > 0");
+  if (!(outlier_sigmas > 0 && std::isfinite(outlier_sigmas)))
+    return bad("outlier_sigmas must be > 0");
+  return true;
+}
+
+Result<MotionFit> FitRobust(const Points2& before, const Points2& after,
+                            const RobustFitOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) return R::Fail("robust fit: " + why);
+  auto start = FitClosedForm(before, after);
+  if (!start.ok()) return start;
+  double theta = start.value->motion.theta;
+  double t[2] = {start.value->motion.t.x(), start.value->motion.t.y()};
+
+  ceres::Problem problem;
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    ceres::LossFunction* loss =
+        o.loss == RobustFitOptions::Loss::kHuber
+            ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(o.loss_scale))
+            : new ceres::CauchyLoss(o.loss_scale);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MarkResidual, 2, 1, 2>(
+                                 new MarkResidual(before[i], after[i], o.sigma_m)),
+                             loss, &theta, t);
+  }
+  problem.SetManifold(&theta, new AngleManifold);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = 50;
+  so.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  if (!summary.IsSolutionUsable())
+    return R::Fail("robust fit: Ceres found no usable solution: " + summary.message);
+
+  MotionFit f;
+  f.motion.theta = WrapAngle(theta);
+  f.motion.t = {t[0], t[1]};
+  f.motion.rms_residual_m = Rms(f.motion, before, after);
+  for (std::size_t i = 0; i < before.size(); ++i)
+    f.used += (Apply(f.motion, before[i]) - after[i]).norm() <= o.outlier_sigmas * o.sigma_m;
+
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.null_space_rank = -1;  // two marks leave a well-posed 3-parameter fit; guard anyway
+  ceres::Covariance cov(co);
+  std::vector<std::pair<const double*, const double*>> blocks = {
+      {&theta, &theta}, {&theta, t}, {t, t}};
+  if (cov.Compute(blocks, &problem)) {
+    double tt = 0, tx[2] = {0, 0}, xx[4] = {0, 0, 0, 0};
+    cov.GetCovarianceBlock(&theta, &theta, &tt);
+    cov.GetCovarianceBlock(&theta, t, tx);
+    cov.GetCovarianceBlock(t, t, xx);
+    f.covariance << tt, tx[0], tx[1], tx[0], xx[0], xx[1], tx[1], xx[2], xx[3];
+  }
+  return R::Ok(f);
+}
+
+}  // namespace hv::motion

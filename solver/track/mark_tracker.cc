@@ -1,0 +1,231 @@
+#include "solver/track/mark_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <tuple>
+
+namespace hv::track {
+namespace {
+
+double MeanTopHeight(const std::vector<Body>& bodies) {
+  double s = 0;
+  for (const auto& b : bodies) s += b.top_height_m;
+  return bodies.empty() ? 0.0 : s / bodies.size();
+}
+
+// Matches each frame detection to at most one (body, mark) slot whose
+// predicted position lies within `gate`, closest pairs first.
+std::vector<bool> Match(const CameraFrame& frame, const std::vector<observe::DetectedMark>& found,
+                        const std::vector<Body>& bodies,
+                        const std::vector<motion::Points2>& predicted, double gate,
+                        std::vector<std::vector<std::optional<Eigen::Vector2d>>>* out) {
+  std::vector<std::tuple<double, std::size_t, std::size_t, std::size_t>>
+      cand;  // d, body, mark, det
+  std::vector<Eigen::Vector2d> world(found.size());
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    for (std::size_t d = 0; d < found.size(); ++d) {
+      world[d] = observe::PixelOnPlane(frame, found[d].pixel, bodies[b].top_height_m).head<2>();
+      for (std::size_t i = 0; i < predicted[b].size(); ++i) {
+        const double dist = (world[d] - predicted[b][i]).norm();
+        if (dist <= gate) cand.emplace_back(dist, b, i, d);
+      }
+    }
+  }
+  std::sort(cand.begin(), cand.end());
+  std::vector<bool> det_used(found.size(), false);
+  out->assign(bodies.size(), {});
+  for (std::size_t b = 0; b < bodies.size(); ++b)
+    (*out)[b].assign(predicted[b].size(), std::nullopt);
+  for (const auto& [dist, b, i, d] : cand) {
+    if (det_used[d] || (*out)[b][i]) continue;
+    det_used[d] = true;
+    (*out)[b][i] =
+        observe::PixelOnPlane(frame, found[d].pixel, bodies[b].top_height_m).head<2>().eval();
+  }
+  return det_used;
+}
+
+// A body whose marks all fell outside the gate (a jump when the finger
+// starts or frees it, a fast spin, frames lost under the finger): every pair
+// of its predicted marks and every pair of free detections as far apart as
+// they are proposes a rigid motion; the one most detections agree with wins,
+// and among equals the one turning least from the prediction (a square's
+// marks repeat every quarter turn).
+void Reacquire(const CameraFrame& frame, const std::vector<observe::DetectedMark>& found,
+               const Body& body, const motion::Points2& predicted, double gate, double search,
+               std::vector<bool>* used, std::vector<std::optional<Eigen::Vector2d>>* out) {
+  if (predicted.size() < 2) return;
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const auto& p : predicted) centre += p;
+  centre /= static_cast<double>(predicted.size());
+  double spread = 0;
+  for (const auto& p : predicted) spread = std::max(spread, (p - centre).norm());
+  std::vector<std::size_t> near;
+  std::vector<Eigen::Vector2d> world(found.size());
+  for (std::size_t d = 0; d < found.size(); ++d) {
+    world[d] = observe::PixelOnPlane(frame, found[d].pixel, body.top_height_m).head<2>();
+    if (!(*used)[d] && (world[d] - centre).norm() <= spread + search) near.push_back(d);
+  }
+  std::size_t best_count = 0;
+  double best_turn = 0;
+  std::vector<int> best_assign;
+  for (std::size_t i = 0; i < predicted.size(); ++i) {
+    for (std::size_t j = 0; j < predicted.size(); ++j) {
+      if (i == j) continue;
+      const double dp = (predicted[j] - predicted[i]).norm();
+      for (std::size_t d : near) {
+        for (std::size_t e : near) {
+          if (d == e || std::abs((world[e] - world[d]).norm() - dp) > gate) continue;
+          auto f = motion::FitClosedForm({predicted[i], predicted[j]}, {world[d], world[e]});
+          if (!f.ok()) continue;
+          const model::Motion2& mo = f.value->motion;
+          if ((motion::Apply(mo, centre) - centre).norm() > search) continue;
+          std::vector<int> assign(predicted.size(), -1);
+          std::vector<bool> taken(found.size(), false);
+          std::size_t count = 0;
+          for (std::size_t k = 0; k < predicted.size(); ++k) {
+            double best = gate;
+            const Eigen::Vector2d q = motion::Apply(mo, predicted[k]);
+            for (std::size_t c : near) {
+              if (taken[c]) continue;
+              const double dist = (world[c] - q).norm();
+              if (dist < best) best = dist, assign[k] = static_cast<int>(c);
+            }
+            if (assign[k] >= 0) taken[assign[k]] = true, ++count;
+          }
+          const double turn = std::abs(mo.theta);
+          if (count > best_count || (count == best_count && count > 0 && turn < best_turn)) {
+            best_count = count;
+            best_turn = turn;
+            best_assign = assign;
+          }
+        }
+      }
+    }
+  }
+  const std::size_t needed = std::min<std::size_t>(3, predicted.size());
+  if (best_count < std::max<std::size_t>(2, needed)) return;
+  for (std::size_t k = 0; k < predicted.size(); ++k) {
+    if (best_assign[k] < 0) continue;
+    (*used)[best_assign[k]] = true;
+    (*out)[k] = world[best_assign[k]];
+  }
+}
+
+}  // namespace
+
+void BodyTrack::Pairs(motion::Points2* before, motion::Points2* after) const {
+  before->clear();
+  after->clear();
+  for (std::size_t i = 0; i < first.size() && i < last.size(); ++i) {
+    if (first[i] && last[i]) {
+      before->push_back(*first[i]);
+      after->push_back(*last[i]);
+    }
+  }
+}
+
+bool TrackOptions::IsValid(std::string* why) const {
+  if (!marks.IsValid(why)) return false;
+  if (!(first_gate_m > 0) || !(gate_m > 0)) {
+    if (why) *why = "gates must be > 0";
+    return false;
+  }
+  return true;
+}
+
+TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector<Body>& bodies,
+                       const TrackOptions& o) {
+  TrackResult r;
+  r.frames = static_cast<int>(frames.size());
+  r.bodies.resize(bodies.size());
+  for (std::size_t b = 0; b < bodies.size(); ++b) r.bodies[b].id = bodies[b].id;
+  if (frames.empty()) return r;
+  const double depth = frames[0].world_T_camera.translation().z() - MeanTopHeight(bodies);
+
+  // First frame: the marks as known, refreshed by what this frame sees.
+  std::vector<motion::Points2> known(bodies.size());
+  for (std::size_t b = 0; b < bodies.size(); ++b) known[b] = bodies[b].marks;
+  std::vector<std::vector<std::optional<Eigen::Vector2d>>> seen;
+  Match(frames[0], observe::DetectMarks(frames[0], depth, o.marks), bodies, known, o.first_gate_m,
+        &seen);
+  std::vector<model::Motion2> current(bodies.size()), previous(bodies.size());
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    r.bodies[b].first = seen[b];
+    r.bodies[b].last = seen[b];
+    r.bodies[b].path.push_back(model::Motion2{});
+  }
+
+  for (std::size_t f = 1; f < frames.size(); ++f) {
+    // Predict: the motion from the last frame repeated (constant velocity).
+    std::vector<model::Motion2> predicted_motion(bodies.size());
+    std::vector<motion::Points2> predicted(bodies.size());
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      const model::Motion2 step = motion::Compose(current[b], motion::Inverse(previous[b]));
+      predicted_motion[b] = f >= 2 ? motion::Compose(step, current[b]) : current[b];
+      for (std::size_t i = 0; i < bodies[b].marks.size(); ++i) {
+        const Eigen::Vector2d base = r.bodies[b].first[i].value_or(bodies[b].marks[i]);
+        predicted[b].push_back(motion::Apply(predicted_motion[b], base));
+      }
+    }
+    const auto found = observe::DetectMarks(frames[f], depth, o.marks);
+    std::vector<bool> used = Match(frames[f], found, bodies, predicted, o.gate_m, &seen);
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      int matched = 0;
+      for (const auto& p : seen[b]) matched += p.has_value();
+      if (matched < 2 && predicted[b].size() >= 2)
+        Reacquire(frames[f], found, bodies[b], predicted[b], o.gate_m, o.search_m, &used, &seen[b]);
+    }
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      BodyTrack& t = r.bodies[b];
+      motion::Points2 from, to;
+      for (std::size_t i = 0; i < seen[b].size(); ++i) {
+        if (seen[b][i] && t.first[i]) {
+          from.push_back(*t.first[i]);
+          to.push_back(*seen[b][i]);
+        }
+      }
+      previous[b] = current[b];
+      auto fit = motion::FitClosedForm(from, to);
+      if (std::getenv("HV_TRACK_DEBUG"))
+        std::fprintf(
+            stderr,
+            "frame %zu t=%.2f body %s matched %zu of %zu (found %zu) theta %.3f t %.4f %.4f\n", f,
+            frames[f].t_s, bodies[b].id.c_str(), from.size(), bodies[b].marks.size(), found.size(),
+            fit.ok() ? fit.value->motion.theta : 99.0, fit.ok() ? fit.value->motion.t.x() : 0.0,
+            fit.ok() ? fit.value->motion.t.y() : 0.0);
+      if (fit.ok()) {
+        current[b] = fit.value->motion;
+        current[b].rms_residual_m.reset();
+      } else {
+        current[b] = predicted_motion[b];
+        ++t.frames_coasted;
+      }
+      t.path.push_back(current[b]);
+      t.last = seen[b];
+    }
+  }
+  return r;
+}
+
+std::optional<double> MarkNoiseFromStillFrames(const CameraFrame& a, const CameraFrame& b,
+                                               const std::vector<Body>& bodies,
+                                               const TrackOptions& o) {
+  const TrackResult r = TrackMarks({a, b}, bodies, o);
+  double sum = 0;
+  int n = 0;
+  for (const auto& t : r.bodies) {
+    motion::Points2 p, q;
+    t.Pairs(&p, &q);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      sum += (q[i] - p[i]).squaredNorm();
+      ++n;
+    }
+  }
+  if (n < 3) return std::nullopt;
+  return std::sqrt(sum / n / 4.0);  // each of 2 components differs by 2 sigma^2
+}
+
+}  // namespace hv::track

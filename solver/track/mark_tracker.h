@@ -1,0 +1,66 @@
+#pragma once
+// Tracking the marks of every object through the camera frames of a push
+// (the paper's section 5.3 and Fig. 10). Each frame's marks are found with
+// OpenCV (observe::DetectMarks), put on the plane of each object's top, and
+// matched to where each object's marks are predicted to be (constant-velocity
+// rigid motion from the frames before). An object none of whose marks fall
+// in the gate (the jump when the finger starts it) is found again by the
+// shift of its whole mark pattern that most detections agree with. A mark may
+// vanish under the finger or be lost for good: it is then simply absent, and
+// an object with fewer than two marks in a frame coasts on its prediction.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "solver/core/sensor_data.h"
+#include "solver/model/model.h"
+#include "solver/motion/rigid_fit.h"
+#include "solver/observe/marks.h"
+
+namespace hv::track {
+
+/// What is tracked: an object and its marks as last observed.
+struct Body {
+  std::string id;
+  double top_height_m = 0.0;
+  motion::Points2 marks;  ///< world x, y
+};
+
+struct BodyTrack {
+  std::string id;
+  /// Per mark of the Body, in the first and the last frame (nullopt: not seen there).
+  std::vector<std::optional<Eigen::Vector2d>> first, last;
+  std::vector<model::Motion2> path;  ///< motion from the first frame, at every frame
+  int frames_coasted = 0;            ///< frames with fewer than two matched marks
+  /// Correspondences seen in both the first and the last frame.
+  void Pairs(motion::Points2* before, motion::Points2* after) const;
+};
+
+struct TrackOptions {
+  observe::MarkOptions marks;
+  double first_gate_m = 0.004;  ///< a first-frame mark within this of a known mark is that mark
+  double gate_m = 0.004;        ///< later frames: within this of the prediction
+  double search_m = 0.02;       ///< a lost body's marks are searched for this far off
+  bool IsValid(std::string* why) const;
+};
+
+struct TrackResult {
+  std::vector<BodyTrack> bodies;  ///< in the order given
+  int frames = 0;
+};
+
+/// @pre `frames` holds at least the frame before and the frame after the push.
+TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector<Body>& bodies,
+                       const TrackOptions& options = {});
+
+/// Noise of one mark position component, from two frames of a still scene:
+/// sqrt(mean squared displacement / 4) over the marks matched in both; nullopt
+/// when fewer than three marks matched.
+std::optional<double> MarkNoiseFromStillFrames(const CameraFrame& a, const CameraFrame& b,
+                                               const std::vector<Body>& bodies,
+                                               const TrackOptions& options = {});
+
+}  // namespace hv::track
