@@ -33,7 +33,7 @@ add_dependencies(hvemu_test hvemu)
 # Benchmarks: programs that print figures, never timed assertions.
 find_package(octomap REQUIRED)
 add_executable(hvbench bench/hvbench.cc)
-target_link_libraries(hvbench PRIVATE hv_physics hv_camera hv_devices hv_rig hv_scan ${OCTOMAP_LIBRARIES})
+target_link_libraries(hvbench PRIVATE hv_jobs hv_physics hv_camera hv_devices hv_rig hv_scan ${OCTOMAP_LIBRARIES})
 target_include_directories(hvbench SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_compile_definitions(hvbench PRIVATE HV_SHARED_DIR="${HV_SHARED_DIR}")
 hv_project_target(hvbench)
@@ -42,6 +42,9 @@ hv_test(camera_test SOURCES unit/camera_test.cc LIBS hv_camera hv_scene)
 hv_test(rig_test SOURCES unit/rig_test.cc LIBS hv_rig hv_scene)
 hv_test(carve_test SOURCES unit/carve_test.cc LIBS hv_scan hv_rig hv_test_support)
 hv_test(scan_test SOURCES unit/scan_test.cc LIBS hv_jobs hv_test_support)
+hv_test(motion_test SOURCES unit/motion_test.cc LIBS hv_learn)
+hv_test(learn_test SOURCES unit/learn_test.cc LIBS hv_learn)
+hv_test(explore_test SOURCES unit/explore_test.cc LIBS hv_jobs hv_test_support)
 
 # Accuracy evaluation: a program that prints its figures (hveval scan).
 add_executable(hveval eval/hveval.cc)

@@ -1,6 +1,7 @@
 #include "server/jobs/explore_job.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <deque>
 #include <map>
@@ -8,6 +9,7 @@
 #include <sstream>
 
 #include "solver/core/format_error.h"
+#include "solver/decompose/decompose.h"
 #include "solver/learn/model_update.h"
 #include "solver/model/model_json.h"
 #include "solver/motion/rigid_fit.h"
@@ -102,6 +104,19 @@ bool Stalled(const devices::PushRecord& r, const std::vector<CameraFrame>& frame
   return moved < 0.25 * finger;
 }
 
+// Adds the wall time of its scope to `*into`.
+class Stopwatch {
+ public:
+  explicit Stopwatch(double* into) : into_(into), start_(std::chrono::steady_clock::now()) {}
+  ~Stopwatch() {
+    *into_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  double* into_;
+  std::chrono::steady_clock::time_point start_;
+};
+
 double Median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
@@ -137,10 +152,13 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
   auto report = [&](double f, const std::string& stage) {
     if (progress) progress(f, stage);
   };
+  ExploreOutput out;
+  ExploreTimings& timing = out.timings;
+  std::optional<Stopwatch> scan_watch(std::in_place, &timing.scan_s);
   auto scanned =
       RunScan(d, scene_name, o.scan, [&](double f, const std::string& s) { report(0.25 * f, s); });
+  scan_watch.reset();
   if (!scanned.ok()) return R::Fail("explore: " + scanned.error);
-  ExploreOutput out;
   out.scan = std::move(*scanned.value);
   model::Model& m = out.model;
   m = out.scan.model;
@@ -185,12 +203,21 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
     if (target.empty()) break;
     ArcState& st = state[target];
     model::Arc* arc = SupportArc(&m, target);
+    if (const model::Node* n = m.FindNode(target); n && n->markers.size() < 2) {
+      // Its motion could not be seen, and the push would leave it somewhere unknown.
+      st.given_up = true;
+      st.failure = "saw " + std::to_string(n->markers.size()) +
+                   " marks on its top (needs 2): a push on it could not be observed";
+      continue;
+    }
     const std::string parent = arc->parent;
     const Motion2 parent_since = since_scan[parent];
 
     learn::PushIntent intent;
     intent.travel_m = o.push_travel_m;
-    for (const auto& ev : arc->pushes) intent.avoid.push_back(ev.direction);
+    // Directions tried so far, as they point now that the parent may have turned.
+    for (const auto& ob : st.observations)
+      intent.avoid.push_back(Rotate(parent_since.theta, ob.direction));
     if (st.verdict.next == learn::NextPush::kAlongRail) {
       intent.kind = learn::PushIntent::Kind::kThroughCentroid;
       intent.direction = Rotate(parent_since.theta, st.verdict.next_direction);
@@ -201,7 +228,9 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
     } else if (!intent.avoid.empty()) {
       intent.kind = learn::PushIntent::Kind::kNewDirection;
     }
+    std::optional<Stopwatch> plan_watch(std::in_place, &timing.plan_s);
     auto plan = learn::PlanPush(m, target, intent, o.planner);
+    plan_watch.reset();
     if (!plan.ok()) {
       st.given_up = true;
       st.failure = plan.error;
@@ -218,6 +247,7 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
     std::vector<CameraFrame> frames;
     std::string camera_error;
     auto grab = [&](double t) {
+      Stopwatch w(&timing.camera_s);
       auto f = d.camera.Capture(t);
       if (f.ok()) {
         frames.push_back(std::move(*f.value));
@@ -241,7 +271,12 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
     req.travel_after_contact_m = plan.value->travel_m;
     req.speed_m_s = o.push_speed_m_s;
     req.max_force_n = o.max_force_n;
+    const double camera_before = timing.camera_s;
+    std::optional<Stopwatch> push_watch(std::in_place, &timing.push_s);
     auto pushed = d.manipulator.Push(req, o.frame_interval_s, grab);
+    push_watch.reset();
+    timing.push_s -=
+        timing.camera_s - camera_before;  // frames taken during the push are the camera's
     if (!pushed.ok()) {
       st.failure = "push failed: " + pushed.error;
       still.reset();
@@ -261,7 +296,11 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
     log.plan = *plan.value;
     log.record = *pushed.value;
     log.bodies = bodies;
-    log.tracks = track::TrackMarks(frames, bodies, o.track);
+    {
+      Stopwatch w(&timing.track_s);
+      log.tracks = track::TrackMarks(frames, bodies, o.track);
+    }
+    Stopwatch learn_watch(&timing.learn_s);
     for (const auto& b : bodies) {
       const model::Node* n = m.FindNode(b.id);
       log.centroids.push_back(n ? n->centroid.head<2>().eval() : Eigen::Vector2d::Zero());
@@ -342,14 +381,37 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
       obs.blocked = pushed.value->blocked;
       for (const auto& bt : log.tracks.bodies) {
         const model::Node* n = m.FindNode(id);
-        if (bt.id == id && n && !bt.path.empty())
+        // (A body that split has no one path to judge by.)
+        if (bt.id == id && n && !bt.path.empty() && split_pieces.empty())
           obs.stalled = Stalled(*pushed.value, frames, bt, n->centroid.head<2>(), o.push_speed_m_s);
+      }
+      // Stopped against a neighbour, not by a bound of its own: no evidence of bounds.
+      if ((obs.stalled || obs.blocked) && cs.motion) {
+        const model::Node* n = m.FindNode(id);
+        const Polygon2 moved = learn::MovePolygon(n->footprint, *cs.motion);
+        for (const auto& other : m.nodes) {
+          if (other.kind != model::NodeKind::kObject || other.id == id || other.id == par ||
+              other.footprint.size() < 3)
+            continue;
+          const model::Arc* oa = m.SupportOf(other.id);
+          if (!oa || oa->parent == id) continue;
+          auto it = seen.find(other.id);
+          const Polygon2 there = it != seen.end() && it->second.motion
+                                     ? learn::MovePolygon(other.footprint, *it->second.motion)
+                                     : other.footprint;
+          if (decompose::ConvexDistance(moved, there) < o.neighbour_contact_m) {
+            obs.stalled = obs.blocked = false;
+            as.failure = "stopped against " + other.id;
+          }
+        }
       }
       obs.touched = pushed.value->touched;
       obs.direction = Rotate(-par_since.theta, ev.direction);
       if (!cs.motion) {
         as.failure = "saw " + std::to_string(cs.before.size()) +
                      " of its marks before and after the push (needs 2)";
+        // Where it went is not known now: pushing again would be blind.
+        as.given_up = true;
       } else if (!par_motion) {
         as.failure = "its parent's motion was not seen (no marks on " + par + ")";
       } else {

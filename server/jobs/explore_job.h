@@ -31,13 +31,14 @@ struct ExploreJobOptions {
   track::TrackOptions track;
   Estimator estimator = Estimator::kModelSelection;
   int push_budget_per_object = 5;
-  double frame_interval_s = 0.1;   ///< camera frames while the finger moves (2 mm of finger)
+  double frame_interval_s = 0.2;   ///< camera frames while the finger moves (4 mm of finger)
   double push_travel_m = 0.04;     ///< finger travel after contact: far enough to meet most bounds
   double bounded_travel_m = 0.05;  ///< pushes that look for a bounded object's limits
   double push_speed_m_s = 0.02;
   double max_force_n = 19.6;      ///< the paper's 19.6 N (it wrote "kg")
   double assumed_friction = 0.4;  ///< turns friction x weight into a mass estimate
   double min_sigma_m = 3e-5;      ///< the noise floor: mapping and model error besides pixel noise
+  double neighbour_contact_m = 0.003;  ///< a stop this close to a neighbour is the neighbour's
   bool IsValid(std::string* why) const;
 };
 
@@ -54,12 +55,17 @@ struct PushLog {
   std::string outcome;                                ///< what the push showed, one line
 };
 
+/// Where the wall time went (for the benchmark).
+struct ExploreTimings {
+  double scan_s = 0, plan_s = 0, camera_s = 0, push_s = 0, track_s = 0, learn_s = 0;
+};
+
 struct ExploreOutput {
   model::Model model;
   scan::ScanOutput scan;
   std::vector<PushLog> pushes;
   double mark_sigma_m = 0.0;  ///< measured noise of one mark coordinate
-  double robot_time_s = 0.0;  ///< what a real robot would have spent (device report), if known
+  ExploreTimings timings;
 };
 
 /// One picture per push (DIR/push-NN-OBJECT.png; needs the frames kept).

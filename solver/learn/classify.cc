@@ -183,8 +183,20 @@ Fits FitAll(const std::vector<const PushObservation*>& u, const ChildShape& shap
     f.rail_s = s;
   }
 
-  // axis: one shared centre near the centroid, one angle per push
-  {
+  // axis: one shared centre near the centroid, one angle per push. Its
+  // centre is known a priori, so it adds no free parameter, which is fair
+  // only once the object visibly turned: an object that did not turn has no
+  // centre to speak of, and is not an axis candidate.
+  bool turned = false;
+  for (int k = 0; k < K; ++k) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& p : u[k]->before) mean += p / static_cast<double>(u[k]->before.size());
+    double spread = 0;
+    for (const auto& p : u[k]->before) spread += (p - mean).squaredNorm();
+    const double sigma_theta = sig[k] / std::sqrt(std::max(spread, 1e-12));
+    turned = turned || std::abs(f.free_motion[k].theta) > o.turn_sigmas * sigma_theta;
+  }
+  if (turned) {
     double c[2] = {shape.centroid.x(), shape.centroid.y()};
     std::vector<double> th(K);
     for (int k = 0; k < K; ++k) th[k] = f.free_motion[k].theta;
@@ -208,8 +220,6 @@ Fits FitAll(const std::vector<const PushObservation*>& u, const ChildShape& shap
         f.chi2[kAxisM] +=
             Rho((R * (u[k]->before[i] - cc) + cc - u[k]->after[i]).squaredNorm() / var[k]);
     }
-    // The centre is known a priori (the centroid, within the prior), so it
-    // adds no free parameter: an axis is one angle per push.
     f.k[kAxisM] = K;
     f.axis_c = cc;
     f.axis_theta = th;

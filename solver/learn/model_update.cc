@@ -110,13 +110,13 @@ Result<SplitOutcome> SplitNode(model::Model* m, const std::string& id, const mot
   if (node_it == m->nodes.end() || node_it->kind != model::NodeKind::kObject)
     return R::Fail("split: no object \"" + id + "\"");
   if (a.size() < 2 || b.size() < 2) return R::Fail("split: each part needs two marks");
-  // The separating line with the widest margin (directions every half degree).
+  // The separating line: two touching objects meet at a face, so first the
+  // footprint's own edge directions, and only if none separates the marks, the
+  // line with the widest margin (directions every half degree).
   double best_margin = -std::numeric_limits<double>::infinity();
   Eigen::Vector2d normal(1, 0);
   double offset = 0;
-  for (int k = 0; k < 360; ++k) {
-    const double ang = M_PI * k / 360.0;
-    const Eigen::Vector2d u(std::cos(ang), std::sin(ang));
+  auto try_normal = [&](const Eigen::Vector2d& u) {
     for (double sign : {1.0, -1.0}) {
       const Eigen::Vector2d v = sign * u;
       double amax = -std::numeric_limits<double>::infinity(),
@@ -129,6 +129,15 @@ Result<SplitOutcome> SplitNode(model::Model* m, const std::string& id, const mot
         offset = 0.5 * (amax + bmin);
       }
     }
+  };
+  const Polygon2& fp = node_it->footprint;
+  for (std::size_t i = 0; i < fp.size(); ++i) {
+    const Eigen::Vector2d e = fp[(i + 1) % fp.size()] - fp[i];
+    if (e.norm() > 0.005) try_normal(Eigen::Vector2d(e.y(), -e.x()).normalized());
+  }
+  if (best_margin <= 0) {
+    for (int k = 0; k < 360; ++k)
+      try_normal(Eigen::Vector2d(std::cos(M_PI * k / 360.0), std::sin(M_PI * k / 360.0)));
   }
   if (best_margin <= 0) return R::Fail("split: no straight line separates the two mark groups");
 

@@ -115,7 +115,7 @@ Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const Pu
     if (gap(s0) <= 0) return;
     // Ternary search for the closest approach, then bisection for first contact.
     double lo = s0, hi = reach;
-    for (int i = 0; i < 60; ++i) {
+    for (int i = 0; i < 32; ++i) {  // (2/3)^32 of 0.3 m: a micrometre
       const double a = lo + (hi - lo) / 3, b = hi - (hi - lo) / 3;
       if (gap(a) < gap(b)) {
         hi = b;
@@ -126,7 +126,7 @@ Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const Pu
     double s_in = 0.5 * (lo + hi);
     if (gap(s_in) > -0.0005) return;  // grazes or misses
     double s_out = s0;
-    for (int i = 0; i < 50; ++i) {
+    for (int i = 0; i < 24; ++i) {  // 0.3 m / 2^24: below a micrometre
       const double mid = 0.5 * (s_out + s_in);
       (gap(mid) > 0 ? s_out : s_in) = mid;
     }
@@ -172,7 +172,9 @@ Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const Pu
     plan.keeps_free_space = keeps;
     // Prefer the larger arm; among near-equal arms, a contact nearer the
     // middle of a face (it does not slip off a corner) and the asked-for bonus.
-    const double score = arm + 0.2 * direction_bonus * reach - 0.05 * std::abs(offset);
+    const double score = intent.kind == PushIntent::Kind::kThroughCentroid
+                             ? 1.0 - arm  // as little turning as the contact allows
+                             : arm + 0.2 * direction_bonus * reach - 0.05 * std::abs(offset);
     if (score > best_any.score) best_any = {plan, score};
     if (keeps && score > best.score) best = {plan, score};
   };
@@ -214,6 +216,13 @@ Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const Pu
     }
   }
   if (best.score >= 0) return R::Ok(best.plan);
+  // Nothing keeps it clear of its neighbours over this travel: a shorter push might.
+  if (intent.travel_m > 0.015) {
+    PushIntent shorter = intent;
+    shorter.travel_m = 0.5 * intent.travel_m;
+    auto again = PlanPush(m, id, shorter, o);
+    if (again.ok() && again.value->keeps_free_space) return again;
+  }
   if (best_any.score >= 0) return R::Ok(best_any.plan);
   return R::Fail("push planner: no reachable contact on \"" + id +
                  "\" whose approach is clear of the other objects");

@@ -18,14 +18,13 @@ bool MarkOptions::IsValid(std::string* why) const {
   return true;
 }
 
-std::vector<DetectedMark> DetectMarks(const CameraFrame& f, double depth_m, const MarkOptions& o) {
-  std::vector<DetectedMark> out;
-  const int w = f.intrinsics.width, h = f.intrinsics.height;
-  if (w <= 0 || h <= 0 || f.grey.size() != static_cast<std::size_t>(w) * h || !(depth_m > 0) ||
-      !o.IsValid(nullptr)) {
-    return out;
-  }
-  const cv::Mat img(h, w, CV_8UC1, const_cast<std::uint8_t*>(f.grey.data()));
+namespace {
+
+// Marks in `img` (a view into the frame whose top-left pixel is `origin`).
+void DetectInto(const cv::Mat& img, const cv::Point& origin, const CameraFrame& f, double depth_m,
+                const MarkOptions& o, std::vector<DetectedMark>* found) {
+  std::vector<DetectedMark>& out = *found;
+  const int w = img.cols, h = img.rows;
   const double radius_px = 0.5 * o.mark_diameter_m * f.intrinsics.fx / depth_m;
   const double expected_area = M_PI * radius_px * radius_px;
   // Surroundings: a median over a window a few marks wide removes the marks
@@ -61,7 +60,69 @@ std::vector<DetectedMark> DetectMarks(const CameraFrame& f, double depth_m, cons
       }
     }
     if (sw <= 0) continue;
-    out.push_back({{su / sw, sv / sw}, area});
+    out.push_back({{su / sw + origin.x, sv / sw + origin.y}, area});
+  }
+}
+
+bool Usable(const CameraFrame& f, double depth_m, const MarkOptions& o) {
+  const int w = f.intrinsics.width, h = f.intrinsics.height;
+  return w > 0 && h > 0 && f.grey.size() == static_cast<std::size_t>(w) * h && depth_m > 0 &&
+         o.IsValid(nullptr);
+}
+
+}  // namespace
+
+std::vector<DetectedMark> DetectMarks(const CameraFrame& f, double depth_m, const MarkOptions& o) {
+  std::vector<DetectedMark> out;
+  if (!Usable(f, depth_m, o)) return out;
+  const cv::Mat img(f.intrinsics.height, f.intrinsics.width, CV_8UC1,
+                    const_cast<std::uint8_t*>(f.grey.data()));
+  DetectInto(img, {0, 0}, f, depth_m, o, &out);
+  return out;
+}
+
+std::vector<DetectedMark> DetectMarksIn(const CameraFrame& f, double depth_m,
+                                        std::vector<PixelRect> rs, const MarkOptions& o) {
+  std::vector<DetectedMark> out;
+  if (!Usable(f, depth_m, o)) return out;
+  const int w = f.intrinsics.width, h = f.intrinsics.height;
+  // Each region grows by the background window so a mark at its edge is judged
+  // against the same surroundings as in the whole frame.
+  const double radius_px = 0.5 * o.mark_diameter_m * f.intrinsics.fx / depth_m;
+  const int pad = static_cast<int>(std::ceil(6 * radius_px)) + 4;
+  for (auto& r : rs) {
+    r = {std::max(0, r.x0 - pad), std::max(0, r.y0 - pad), std::min(w, r.x1 + pad),
+         std::min(h, r.y1 + pad)};
+  }
+  for (bool merged = true; merged;) {  // merge overlapping regions
+    merged = false;
+    for (std::size_t i = 0; i < rs.size() && !merged; ++i) {
+      for (std::size_t j = i + 1; j < rs.size() && !merged; ++j) {
+        const PixelRect &a = rs[i], &b = rs[j];
+        if (a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1) {
+          rs[i] = {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1),
+                   std::max(a.y1, b.y1)};
+          rs.erase(rs.begin() + j);
+          merged = true;
+        }
+      }
+    }
+  }
+  const cv::Mat img(h, w, CV_8UC1, const_cast<std::uint8_t*>(f.grey.data()));
+  for (const auto& r : rs) {
+    if (r.x1 - r.x0 < 3 || r.y1 - r.y0 < 3) continue;
+    std::vector<DetectedMark> part;
+    DetectInto(img(cv::Rect(r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0)), {r.x0, r.y0}, f, depth_m, o,
+               &part);
+    // A blob the region's edge cuts is judged in the region that holds it
+    // whole (the padding makes sure one does), so drop it here.
+    const double keep = radius_px + 2;
+    for (const auto& m : part) {
+      const bool inside =
+          (r.x0 == 0 || m.pixel.x() - r.x0 >= keep) && (r.x1 == w || r.x1 - m.pixel.x() >= keep) &&
+          (r.y0 == 0 || m.pixel.y() - r.y0 >= keep) && (r.y1 == h || r.y1 - m.pixel.y() >= keep);
+      if (inside) out.push_back(m);
+    }
   }
   return out;
 }

@@ -31,6 +31,18 @@ struct DetectedMark {
 std::vector<DetectedMark> DetectMarks(const CameraFrame& frame, double expected_depth_m,
                                       const MarkOptions& options = {});
 
+/// A pixel rectangle [x0, x1) x [y0, y1).
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
+/// The marks inside the given rectangles only (each is searched with the
+/// surroundings it needs; overlapping ones are merged): the cheap path for
+/// tracking, where the marks' whereabouts are predicted.
+std::vector<DetectedMark> DetectMarksIn(const CameraFrame& frame, double expected_depth_m,
+                                        std::vector<PixelRect> regions,
+                                        const MarkOptions& options = {});
+
 /// Where the ray through `pixel` meets the horizontal plane z = `height_m`.
 Eigen::Vector3d PixelOnPlane(const CameraFrame& frame, const Eigen::Vector2d& pixel,
                              double height_m);

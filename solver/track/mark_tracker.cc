@@ -114,6 +114,26 @@ void Reacquire(const CameraFrame& frame, const std::vector<observe::DetectedMark
   }
 }
 
+// Pixel rectangles `reach` metres around every predicted mark.
+std::vector<observe::PixelRect> RegionsAround(const CameraFrame& frame,
+                                              const std::vector<Body>& bodies,
+                                              const std::vector<motion::Points2>& predicted,
+                                              double reach) {
+  std::vector<observe::PixelRect> regions;
+  for (std::size_t b = 0; b < bodies.size(); ++b) {
+    for (const auto& p : predicted[b]) {
+      const double z = bodies[b].top_height_m;
+      const Eigen::Vector2d lo = frame.Project({p.x() - reach, p.y() - reach, z});
+      const Eigen::Vector2d hi = frame.Project({p.x() + reach, p.y() + reach, z});
+      regions.push_back({static_cast<int>(std::floor(std::min(lo.x(), hi.x()))),
+                         static_cast<int>(std::floor(std::min(lo.y(), hi.y()))),
+                         static_cast<int>(std::ceil(std::max(lo.x(), hi.x()))),
+                         static_cast<int>(std::ceil(std::max(lo.y(), hi.y())))});
+    }
+  }
+  return regions;
+}
+
 }  // namespace
 
 void BodyTrack::Pairs(motion::Points2* before, motion::Points2* after) const {
@@ -149,8 +169,10 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
   std::vector<motion::Points2> known(bodies.size());
   for (std::size_t b = 0; b < bodies.size(); ++b) known[b] = bodies[b].marks;
   std::vector<std::vector<std::optional<Eigen::Vector2d>>> seen;
-  Match(frames[0], observe::DetectMarks(frames[0], depth, o.marks), bodies, known, o.first_gate_m,
-        &seen);
+  Match(frames[0],
+        observe::DetectMarksIn(
+            frames[0], depth, RegionsAround(frames[0], bodies, known, 2 * o.first_gate_m), o.marks),
+        bodies, known, o.first_gate_m, &seen);
   std::vector<model::Motion2> current(bodies.size()), previous(bodies.size());
   for (std::size_t b = 0; b < bodies.size(); ++b) {
     r.bodies[b].first = seen[b];
@@ -170,13 +192,24 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
         predicted[b].push_back(motion::Apply(predicted_motion[b], base));
       }
     }
-    const auto found = observe::DetectMarks(frames[f], depth, o.marks);
+    // Look only where the marks can be: close around each body's predicted
+    // marks, and farther around a body that lost them.
+    const auto near = RegionsAround(frames[f], bodies, predicted, 2 * o.gate_m);
+    const auto found = observe::DetectMarksIn(frames[f], depth, near, o.marks);
     std::vector<bool> used = Match(frames[f], found, bodies, predicted, o.gate_m, &seen);
     for (std::size_t b = 0; b < bodies.size(); ++b) {
       int matched = 0;
       for (const auto& p : seen[b]) matched += p.has_value();
-      if (matched < 2 && predicted[b].size() >= 2)
-        Reacquire(frames[f], found, bodies[b], predicted[b], o.gate_m, o.search_m, &used, &seen[b]);
+      if (matched >= 2 || predicted[b].size() < 2) continue;
+      const auto wide =
+          RegionsAround(frames[f], {bodies[b]}, {predicted[b]}, o.search_m + o.gate_m);
+      const auto more = observe::DetectMarksIn(frames[f], depth, wide, o.marks);
+      // What another body already took stays taken.
+      std::vector<bool> taken(more.size(), false);
+      for (std::size_t k = 0; k < more.size(); ++k)
+        for (std::size_t d = 0; d < found.size(); ++d)
+          taken[k] = taken[k] || (used[d] && (found[d].pixel - more[k].pixel).norm() < 1.0);
+      Reacquire(frames[f], more, bodies[b], predicted[b], o.gate_m, o.search_m, &taken, &seen[b]);
     }
     for (std::size_t b = 0; b < bodies.size(); ++b) {
       BodyTrack& t = r.bodies[b];
@@ -189,13 +222,7 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
       }
       previous[b] = current[b];
       auto fit = motion::FitClosedForm(from, to);
-      if (std::getenv("HV_TRACK_DEBUG"))
-        std::fprintf(
-            stderr,
-            "frame %zu t=%.2f body %s matched %zu of %zu (found %zu) theta %.3f t %.4f %.4f\n", f,
-            frames[f].t_s, bodies[b].id.c_str(), from.size(), bodies[b].marks.size(), found.size(),
-            fit.ok() ? fit.value->motion.theta : 99.0, fit.ok() ? fit.value->motion.t.x() : 0.0,
-            fit.ok() ? fit.value->motion.t.y() : 0.0);
+
       if (fit.ok()) {
         current[b] = fit.value->motion;
         current[b].rms_residual_m.reset();

@@ -1,8 +1,12 @@
 // hvbench: the project's benchmarks. Each prints name=value lines (units in
 // the name) and ends with its headline figure.
-//   hvbench capture [--quick]   one 512 x 242 range image of desk.json (goal < 5 ms), and a camera
-//   frame hvbench push [--quick]      push simulation speed against real time (goal >= 20)
-// Later stages add carve, explore, rpc, fanout and sim.
+//   hvbench capture [--quick]  one 512 x 242 range image of desk.json (goal < 5 ms), and a
+//                              camera frame
+//   hvbench push [--quick]     push simulation speed against real time (goal >= 20)
+//   hvbench carve [--quick]    carving the desk's five views, beside OctoMap (goal >= 100x)
+//   hvbench explore [--quick]  the whole exploration of desk.json, emulated devices
+//                              included (goal <= 2 s), and the robot time it stands for
+// Later stages add rpc, fanout and sim.
 
 #include <algorithm>
 #include <chrono>
@@ -17,6 +21,7 @@
 #include "devices/range_sensor/range_sensor.h"
 #include "devices/rig/emulated_rig.h"
 #include "devices/scene/scene_json.h"
+#include "server/jobs/explore_job.h"
 #include "solver/carve/volume.h"
 #include "solver/observe/viewpoints.h"
 
@@ -174,11 +179,43 @@ int Carve(bool quick) {
   return 0;
 }
 
+int Explore(bool quick) {
+  const hv::scene::Scene scene = Desk();
+  const int rounds = quick ? 1 : 3;
+  std::vector<double> wall;
+  hv::jobs::ExploreTimings t;
+  for (int r = 0; r < rounds; ++r) {
+    hv::devices::EmulatedRig rig(scene);
+    const auto t0 = Clock::now();
+    const auto out =
+        hv::jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, scene.name);
+    wall.push_back(Seconds(t0, Clock::now()));
+    if (!out.ok()) {
+      std::fprintf(stderr, "explore failed: %s\n", out.error.c_str());
+      return 1;
+    }
+    if (r == 0) {
+      t = out.value->timings;
+      std::printf("explore_pushes=%zu\nexplore_complete=%d\n", out.value->pushes.size(),
+                  out.value->model.complete ? 1 : 0);
+      std::printf("explore_robot_time_s=%.1f\n", rig.robot_time_s());
+      std::printf(
+          "explore_scan_s=%.3f\nexplore_plan_s=%.3f\nexplore_camera_s=%.3f\nexplore_physics_s=%."
+          "3f\n"
+          "explore_track_s=%.3f\nexplore_learn_s=%.3f\n",
+          t.scan_s, t.plan_s, t.camera_s, t.push_s, t.track_s, t.learn_s);
+    }
+  }
+  std::sort(wall.begin(), wall.end());
+  std::printf("explore_desk_s=%.3f\n", wall[wall.size() / 2]);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: hvbench capture|push|carve [--quick]\n");
+    std::fprintf(stderr, "usage: hvbench capture|push|carve|explore [--quick]\n");
     return 2;
   }
   const std::string what = argv[1];
@@ -187,10 +224,12 @@ int main(int argc, char** argv) {
     if (what == "capture") return Capture(quick);
     if (what == "push") return Push(quick);
     if (what == "carve") return Carve(quick);
+    if (what == "explore") return Explore(quick);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hvbench: %s\n", e.what());
     return 1;
   }
-  std::fprintf(stderr, "hvbench: unknown benchmark \"%s\" (capture, push, carve)\n", what.c_str());
+  std::fprintf(stderr, "hvbench: unknown benchmark \"%s\" (capture, push, carve, explore)\n",
+               what.c_str());
   return 2;
 }

@@ -1,0 +1,132 @@
+// The whole exploration on the emulated rig, scored against the scenes'
+// truth: the paper's experiments (6.1 two blocks or one, 6.2 cup and saucer)
+// and every reference scene, and faults that must leave arcs unknown rather
+// than confidently wrong.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "devices/rig/emulated_rig.h"
+#include "devices/scene/scene_json.h"
+#include "server/jobs/explore_job.h"
+#include "tests/support/explore_eval.h"
+
+namespace hv {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kRailTolRad = M_PI / 180;  // the 1 degree
+constexpr double kAxisTolM = 0.002;         // and 2 mm
+
+struct Explored {
+  jobs::ExploreOutput out;
+  testing::ExploreScore score;
+};
+
+Explored Explore(const scene::Scene& s) {
+  devices::EmulatedRig rig(s);
+  auto r = jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name);
+  EXPECT_TRUE(r.ok()) << r.error;
+  if (!r.ok()) return {};
+  Explored e{std::move(*r.value), {}};
+  e.score = testing::ScoreExplore(s, rig.TruthForEvaluation(), e.out.model,
+                                  static_cast<int>(e.out.pushes.size()));
+  return e;
+}
+
+scene::Scene Reference(const std::string& name) {
+  return scene::LoadSceneFile((fs::path(HV_SHARED_DIR) / "scenes" / (name + ".json")).string());
+}
+
+class ReferenceSceneTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ReferenceSceneTest, EverySupportArcIsRight) {
+  if (!fs::exists(fs::path(HV_SHARED_DIR) / "scenes")) GTEST_SKIP() << "no ../shared/scenes";
+  const scene::Scene s = Reference(GetParam());
+  const Explored e = Explore(s);
+  for (const auto& a : e.score.arcs) {
+    EXPECT_TRUE(a.Right(kRailTolRad, kAxisTolM))
+        << a.truth_id << ": true " << ToString(a.truth) << ", found " << ToString(a.found)
+        << (a.node_id.empty() ? " (no node matched)" : "")
+        << (a.rail_direction_error_rad
+                ? " rail error deg " + std::to_string(*a.rail_direction_error_rad * 180 / M_PI)
+                : "")
+        << (a.axis_center_error_m ? " axis error mm " + std::to_string(*a.axis_center_error_m * 1e3)
+                                  : "");
+  }
+  EXPECT_TRUE(e.out.model.complete);
+  EXPECT_EQ(e.score.nodes, static_cast<int>(s.objects.size()));
+  // Every settled arc rests on its pushes.
+  for (const auto& a : e.out.model.arcs) {
+    if (a.kind == model::ArcKind::kSupport) {
+      EXPECT_FALSE(a.pushes.empty()) << a.child;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, ReferenceSceneTest,
+                         ::testing::Values("cup-and-saucer", "desk", "glued-blocks", "rail-block",
+                                           "single-block", "stacked-blocks", "tray-block",
+                                           "two-blocks"));
+
+TEST(ExploreTest, TwoTouchingBlocksSplitAndOneBlockStaysWhole) {
+  if (!fs::exists(fs::path(HV_SHARED_DIR) / "scenes")) GTEST_SKIP();
+  const Explored two = Explore(Reference("two-blocks"));
+  EXPECT_EQ(two.score.nodes, 2);
+  EXPECT_EQ(two.out.scan.parts.parts.size(), 1u) << "the scan alone sees one object";
+  int adjacent = 0;
+  for (const auto& a : two.out.model.arcs) adjacent += a.kind == model::ArcKind::kAdjacent;
+  EXPECT_EQ(adjacent, 1);
+  const Explored one = Explore(Reference("single-block"));
+  EXPECT_EQ(one.score.nodes, 1);
+  EXPECT_EQ(one.out.pushes.size(), 1u) << "a free block needs one push";
+}
+
+TEST(ExploreTest, PushesPerObjectStayWithinTheBudget) {
+  if (!fs::exists(fs::path(HV_SHARED_DIR) / "scenes")) GTEST_SKIP();
+  int pushes = 0, objects = 0;
+  for (const char* name : {"cup-and-saucer", "glued-blocks", "single-block", "two-blocks"}) {
+    const scene::Scene s = Reference(name);
+    pushes += static_cast<int>(Explore(s).out.pushes.size());
+    objects += static_cast<int>(s.objects.size());
+  }
+  EXPECT_LE(pushes, 1.5 * objects);
+}
+
+TEST(ExploreTest, HiddenMarksLeaveEveryArcUnknownWithTheReason) {
+  scene::Scene s = scene::DefaultScene();
+  s.devices.faults.occluded_marks = 1.0;
+  const Explored e = Explore(s);
+  EXPECT_FALSE(e.out.model.complete);
+  for (const auto& a : e.out.model.arcs) {
+    if (a.kind != model::ArcKind::kSupport) continue;
+    EXPECT_EQ(a.constraint.type, ConstraintType::kUnknown) << a.child;
+    ASSERT_TRUE(a.constraint.reason);
+    EXPECT_NE(a.constraint.reason->find("marks"), std::string::npos) << *a.constraint.reason;
+  }
+}
+
+TEST(ExploreTest, FaultsNeverGiveAConfidentWrongClass) {
+  for (int fault = 0; fault < 2; ++fault) {
+    for (const scene::Scene& base : {scene::DefaultScene()}) {
+      scene::Scene s = base;
+      if (fault == 0) s.devices.faults.slipping_finger = true;
+      if (fault == 1) s.devices.faults.occluded_marks = 0.5;
+      const Explored e = Explore(s);
+      EXPECT_EQ(e.score.ConfidentlyWrong(), 0) << "fault " << fault;
+    }
+  }
+}
+
+TEST(ExploreTest, BadOptionsAreRefusedByName) {
+  scene::Scene s = scene::DefaultScene();
+  devices::EmulatedRig rig(s);
+  jobs::ExploreJobOptions o;
+  o.push_budget_per_object = 0;
+  const auto r = jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name, o);
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.error.find("push_budget_per_object"), std::string::npos) << r.error;
+}
+
+}  // namespace
+}  // namespace hv

@@ -1,0 +1,313 @@
+// Classification, push planning and graph updates on synthetic observations.
+#include <random>
+
+#include <Eigen/Geometry>
+
+#include <gtest/gtest.h>
+
+#include "solver/learn/classify.h"
+#include "solver/learn/model_update.h"
+#include "solver/learn/push_planner.h"
+#include "solver/motion/rigid_fit.h"
+
+namespace hv::learn {
+namespace {
+
+constexpr double kSigma = 3e-5;  // one residual component, as measured on the emulated camera
+
+// Marks of a 6 cm x 4 cm top centred at `c`.
+motion::Points2 Marks(const Eigen::Vector2d& c) {
+  return {c + Eigen::Vector2d(0.025, 0.015), c + Eigen::Vector2d(-0.025, 0.015),
+          c + Eigen::Vector2d(-0.025, -0.015), c + Eigen::Vector2d(0.02, -0.015)};
+}
+
+PushObservation Observe(const model::Motion2& m, const Eigen::Vector2d& dir, std::mt19937_64* rng,
+                        const Eigen::Vector2d& c = {0.1, 0.05}) {
+  std::normal_distribution<double> n(0.0, kSigma / std::sqrt(2.0));
+  PushObservation o;
+  o.direction = dir.normalized();
+  for (const auto& p : Marks(c)) {
+    o.before.push_back(p + Eigen::Vector2d(n(*rng), n(*rng)));
+    o.after.push_back(motion::Apply(m, p) + Eigen::Vector2d(n(*rng), n(*rng)));
+    o.world_motion_m = std::max(o.world_motion_m, (motion::Apply(m, p) - p).norm());
+  }
+  return o;
+}
+
+model::Motion2 AboutPoint(double theta, const Eigen::Vector2d& c,
+                          const Eigen::Vector2d& t = {0, 0}) {
+  model::Motion2 m;
+  m.theta = theta;
+  m.t = c - Eigen::Rotation2Dd(theta) * c + t;
+  return m;
+}
+
+ClassifyOptions Options() {
+  ClassifyOptions o;
+  o.sigma_m = kSigma;
+  return o;
+}
+
+ChildShape Box(const Eigen::Vector2d& c = {0.1, 0.05}) { return {c, false}; }
+
+TEST(ClassifyTest, ATurnAndSlideIsFreeFromOnePush) {
+  std::mt19937_64 rng(1);
+  const auto v = ClassifyByModelSelection(
+      {Observe(AboutPoint(0.15, {0.13, 0.07}, {0.01, 0.004}), {1, 0}, &rng)}, Box(), Options());
+  EXPECT_EQ(v.constraint.type, ConstraintType::kFree);
+  EXPECT_TRUE(v.settled);
+  EXPECT_GT(v.constraint.confidence, 0.95);
+}
+
+TEST(ClassifyTest, TurningAboutItsCentroidIsAnAxisWithItsCentre) {
+  std::mt19937_64 rng(2);
+  const Eigen::Vector2d c(0.1, 0.05);
+  const auto v = ClassifyByModelSelection({Observe(AboutPoint(0.1, c), {0, 1}, &rng)},
+                                          Box(c + Eigen::Vector2d(0.002, -0.001)), Options());
+  EXPECT_EQ(v.constraint.type, ConstraintType::kAxis);
+  EXPECT_TRUE(v.settled);
+  EXPECT_LT((v.constraint.center - c).norm(), 5e-4);
+}
+
+TEST(ClassifyTest, SlidingWithoutTurningIsARailAlongItsMotion) {
+  std::mt19937_64 rng(3);
+  const Eigen::Vector2d rail = Eigen::Vector2d(std::sqrt(3.0) / 2, 0.5);
+  model::Motion2 m;
+  m.t = 0.012 * rail;
+  const auto v = ClassifyByModelSelection({Observe(m, {1, 0}, &rng)}, Box(), Options());
+  ASSERT_EQ(v.constraint.type, ConstraintType::kRail);
+  EXPECT_TRUE(v.settled);
+  EXPECT_LT(std::acos(std::min(1.0, std::abs(v.constraint.direction.dot(rail)))), 0.2 * M_PI / 180);
+  ASSERT_TRUE(v.constraint.rail_limits);
+  EXPECT_NEAR(v.constraint.rail_limits->hi - v.constraint.rail_limits->lo, 0.012, 1e-4);
+}
+
+TEST(ClassifyTest, AShortSlideAsksToSlideAlongTheRail) {
+  std::mt19937_64 rng(4);
+  model::Motion2 m;
+  m.t = {0.0, -0.002};
+  const auto v = ClassifyByModelSelection({Observe(m, {1, 0}, &rng)}, Box(), Options());
+  EXPECT_FALSE(v.settled);
+  EXPECT_EQ(v.next, NextPush::kAlongRail);
+  EXPECT_GT(std::abs(v.next_direction.y()), 0.99);
+}
+
+TEST(ClassifyTest, StillnessIsFixedOnlyAfterTwoDirections) {
+  std::mt19937_64 rng(5);
+  const auto one = ClassifyByModelSelection({Observe({}, {1, 0}, &rng)}, Box(), Options());
+  EXPECT_FALSE(one.settled);
+  EXPECT_EQ(one.constraint.type, ConstraintType::kUnknown);
+  EXPECT_EQ(one.next, NextPush::kOtherDirection);
+  EXPECT_NE(one.constraint.reason->find("rail across"), std::string::npos);
+  const auto two = ClassifyByModelSelection(
+      {Observe({}, {1, 0}, &rng), Observe({}, {0.2, 1}, &rng)}, Box(), Options());
+  EXPECT_TRUE(two.settled);
+  EXPECT_EQ(two.constraint.type, ConstraintType::kFixed);
+  EXPECT_GT(two.constraint.confidence, 0.9);
+  // A round object's stillness may be an axis the finger never turned.
+  const auto round = ClassifyByModelSelection(
+      {Observe({}, {1, 0}, &rng), Observe({}, {0, 1}, &rng)}, {{0.1, 0.05}, true}, Options());
+  EXPECT_EQ(round.constraint.type, ConstraintType::kFixed);
+  EXPECT_LE(round.constraint.confidence, 0.5);
+}
+
+TEST(ClassifyTest, AFreeMotionThatStalledIsBoundedAndAsksForTheOtherSide) {
+  std::mt19937_64 rng(6);
+  PushObservation o = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.01, 0}), {1, 0}, &rng);
+  o.stalled = true;
+  const auto v = ClassifyByModelSelection({o}, Box(), Options());
+  EXPECT_EQ(v.constraint.type, ConstraintType::kBounded);
+  EXPECT_FALSE(v.settled);
+  EXPECT_EQ(v.next, NextPush::kBoundedSide);
+  EXPECT_LT(v.next_direction.x(), -0.99);
+}
+
+TEST(ClassifyTest, TooFewMarksLeaveTheArcUnknownWithTheReason) {
+  PushObservation o;
+  o.before = {{0, 0}};
+  o.after = {{0.01, 0}};
+  const auto v = ClassifyByModelSelection({o}, Box(), Options());
+  EXPECT_EQ(v.constraint.type, ConstraintType::kUnknown);
+  EXPECT_FALSE(v.settled);
+  EXPECT_NE(v.constraint.reason->find("at least 2"), std::string::npos);
+  EXPECT_EQ(ClassifyByModelSelection({}, Box(), Options()).constraint.reason, "not pushed yet");
+}
+
+TEST(ClassifyTest, TheScaleErrorOfALongRideIsNotARelativeMotion) {
+  // A glued top riding 3 cm on its carrier: its marks, put on a plane 1 mm
+  // off, seem to slide 30 um relative to it; that is not a rail.
+  std::mt19937_64 rng(7);
+  model::Motion2 drift;
+  drift.t = {3e-5, 0};
+  PushObservation a = Observe(drift, {1, 0}, &rng), b = Observe(drift, {0, 1}, &rng);
+  a.world_motion_m = b.world_motion_m = 0.03;
+  const auto v = ClassifyByModelSelection({a, b}, Box(), Options());
+  EXPECT_EQ(v.constraint.type, ConstraintType::kFixed);
+}
+
+TEST(ClassifyTest, ThePaperBaselineMissesMotionsUnderFiveMillimetres) {
+  std::mt19937_64 rng(8);
+  const auto obs = Observe(AboutPoint(0.05, {0.13, 0.07}, {0.002, 0.001}), {1, 0}, &rng);
+  EXPECT_EQ(ClassifyByModelSelection({obs}, Box(), Options()).constraint.type,
+            ConstraintType::kFree);
+  const auto paper = ClassifyPaper({obs}, Box(), Options());
+  EXPECT_NE(paper.constraint.type, ConstraintType::kFree);
+}
+
+TEST(ClassifyTest, BadOptionsAreNamed) {
+  ClassifyOptions o;
+  o.sigma_m = 0;
+  EXPECT_NE(ClassifyByModelSelection({}, Box(), o).constraint.reason->find("sigma_m"),
+            std::string::npos);
+}
+
+// --- Planning --------------------------------------------------------------
+
+model::Model OneBox(double sx, double sy, const Eigen::Vector2d& c = {0, 0}) {
+  model::Model m;
+  m.scene = "t";
+  m.nodes = {model::Node::Floor(), model::Node::FreeSpace()};
+  model::Node n;
+  n.id = "o1";
+  n.centroid = {c.x(), c.y(), 0.02};
+  n.top_height = 0.04;
+  n.footprint = {c + Eigen::Vector2d(-sx / 2, -sy / 2), c + Eigen::Vector2d(sx / 2, -sy / 2),
+                 c + Eigen::Vector2d(sx / 2, sy / 2), c + Eigen::Vector2d(-sx / 2, sy / 2)};
+  m.nodes.push_back(n);
+  model::Arc a = model::Arc::Support(model::kFloorId, "o1");
+  a.contact_height = 0.0;
+  a.free_space = Polygon2{{-0.3, -0.3}, {0.3, -0.3}, {0.3, 0.3}, {-0.3, 0.3}};
+  m.arcs.push_back(a);
+  return m;
+}
+
+TEST(PlannerTest, TheFirstPushHasTheLargestMomentAndStartsOutside) {
+  const model::Model m = OneBox(0.12, 0.06);
+  const auto p = PlanPush(m, "o1", {});
+  ASSERT_TRUE(p.ok()) << p.error;
+  // Against a long face, well off the centre.
+  EXPECT_GT(std::abs(p.value->direction.y()), 0.8);
+  EXPECT_GT(p.value->moment_arm_m, 0.03);
+  EXPECT_NEAR(p.value->start.z(), 0.02, 1e-9);
+  const auto& fp = m.nodes[2].footprint;
+  EXPECT_FALSE(PolygonContains(fp, p.value->start.head<2>()));
+  EXPECT_GT(std::abs(p.value->start.y()), 0.03 + 0.005);
+  EXPECT_TRUE(p.value->keeps_free_space);
+}
+
+TEST(PlannerTest, ANewDirectionIsFarFromTheOnesTried) {
+  const model::Model m = OneBox(0.1, 0.1);
+  PushIntent i;
+  i.kind = PushIntent::Kind::kNewDirection;
+  i.avoid = {{1, 0}};
+  const auto p = PlanPush(m, "o1", i);
+  ASSERT_TRUE(p.ok()) << p.error;
+  EXPECT_LT(std::abs(p.value->direction.x()), 0.5 + 1e-9);
+}
+
+TEST(PlannerTest, ThroughTheCentroidHasNoMoment) {
+  PushIntent i;
+  i.kind = PushIntent::Kind::kThroughCentroid;
+  i.direction = {0, -1};
+  const auto p = PlanPush(OneBox(0.1, 0.06), "o1", i);
+  ASSERT_TRUE(p.ok()) << p.error;
+  EXPECT_LT(p.value->moment_arm_m, 1e-6);
+  EXPECT_GT(p.value->start.y(), 0.03);
+}
+
+TEST(PlannerTest, TheApproachAvoidsANeighbour) {
+  model::Model m = OneBox(0.06, 0.06);
+  // A tall neighbour right next to it in +y.
+  model::Node n = m.nodes[2];
+  n.id = "o2";
+  for (auto& p : n.footprint) p.y() += 0.065;
+  m.nodes.push_back(n);
+  model::Arc a = m.arcs[0];
+  a.child = "o2";
+  m.arcs.push_back(a);
+  for (int k = 0; k < 3; ++k) {
+    PushIntent i;
+    i.kind = k == 0 ? PushIntent::Kind::kMaxMoment : PushIntent::Kind::kNewDirection;
+    i.avoid = {{1, 0}};
+    const auto p = PlanPush(m, "o1", i);
+    ASSERT_TRUE(p.ok()) << p.error;
+    // Never from between the two, never pushing o1 into o2.
+    EXPECT_FALSE(p.value->start.y() > 0.03 && p.value->start.y() < 0.035);
+    EXPECT_LE(p.value->direction.y(), 0.5);
+  }
+}
+
+TEST(PlannerTest, AnUnknownObjectIsAnError) {
+  EXPECT_NE(PlanPush(OneBox(0.1, 0.1), "o9", {}).error.find("no object \"o9\""), std::string::npos);
+}
+
+TEST(PlannerTest, RoundnessTellsDisksFromSquares) {
+  Polygon2 disk, square = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  for (int k = 0; k < 40; ++k) disk.emplace_back(std::cos(k * M_PI / 20), std::sin(k * M_PI / 20));
+  EXPECT_TRUE(IsRound(disk));
+  EXPECT_FALSE(IsRound(square));
+}
+
+// --- Graph updates -----------------------------------------------------------
+
+TEST(ModelUpdateTest, TwoMarkGroupsSplitANodeIntoAdjacentHalves) {
+  model::Model m = OneBox(0.12, 0.06);
+  m.arcs.push_back(model::Arc::Free("o1"));
+  const motion::Points2 left = {{-0.05, 0.02}, {-0.05, -0.02}, {-0.01, 0.02}},
+                        right = {{0.01, -0.02}, {0.05, 0.02}, {0.05, -0.02}};
+  for (const auto& p : left) m.nodes[2].markers.emplace_back(p.x(), p.y(), 0.04);
+  for (const auto& p : right) m.nodes[2].markers.emplace_back(p.x(), p.y(), 0.04);
+  const auto s = SplitNode(&m, "o1", left, right);
+  ASSERT_TRUE(s.ok()) << s.error;
+  const model::Node* a = m.FindNode(s.value->kept);
+  const model::Node* b = m.FindNode(s.value->added);
+  ASSERT_TRUE(a && b);
+  EXPECT_NEAR(a->centroid.x(), -0.03, 1e-9);
+  EXPECT_NEAR(b->centroid.x(), 0.03, 1e-9);
+  EXPECT_NEAR(std::abs(SignedArea(a->footprint)), 0.06 * 0.06, 1e-9);
+  EXPECT_EQ(a->markers.size(), 3u);
+  EXPECT_EQ(b->markers.size(), 3u);
+  int adjacent = 0, free = 0, support = 0;
+  for (const auto& arc : m.arcs) {
+    adjacent += arc.kind == model::ArcKind::kAdjacent;
+    free += arc.kind == model::ArcKind::kFree;
+    support += arc.kind == model::ArcKind::kSupport;
+  }
+  EXPECT_EQ(adjacent, 1);
+  EXPECT_EQ(free, 2);
+  EXPECT_EQ(support, 2);
+}
+
+TEST(ModelUpdateTest, FindSecondMotionSeparatesTwoBodiesAndNotNoise) {
+  std::mt19937_64 rng(9);
+  const motion::Points2 before = {{-0.05, 0.02}, {-0.05, -0.02}, {-0.01, 0.02}, {-0.01, -0.02},
+                                  {0.01, 0.02},  {0.01, -0.02},  {0.05, 0.02},  {0.05, -0.02}};
+  const model::Motion2 pushed = AboutPoint(0.2, {-0.06, 0.03}, {0.01, 0});
+  model::Motion2 follow;
+  follow.t = {0.004, 0.001};
+  motion::Points2 after;
+  for (std::size_t i = 0; i < before.size(); ++i)
+    after.push_back(motion::Apply(before[i].x() < 0 ? pushed : follow, before[i]));
+  const auto groups = FindSecondMotion(before, after, kSigma);
+  ASSERT_TRUE(groups);
+  EXPECT_EQ(groups->size(), 4u);
+  motion::Points2 one;
+  for (const auto& p : before) one.push_back(motion::Apply(pushed, p));
+  EXPECT_FALSE(FindSecondMotion(before, one, kSigma));
+}
+
+TEST(ModelUpdateTest, MoveNodeMovesEverythingItsMotionMoves) {
+  model::Model m = OneBox(0.1, 0.06, {0.05, 0});
+  model::Node& n = m.nodes[2];
+  n.markers = {{0.07, 0.01, 0.04}};
+  const model::Motion2 quarter = AboutPoint(M_PI / 2, {0, 0});
+  MoveNode(&n, quarter);
+  EXPECT_NEAR(n.centroid.x(), 0.0, 1e-12);
+  EXPECT_NEAR(n.centroid.y(), 0.05, 1e-12);
+  EXPECT_NEAR(n.markers[0].x(), -0.01, 1e-12);
+  EXPECT_NEAR(n.bbox_max.y(), 0.1, 1e-12);
+  EXPECT_NEAR(n.bbox_min.x(), -0.03, 1e-12);
+}
+
+}  // namespace
+}  // namespace hv::learn
