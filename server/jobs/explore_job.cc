@@ -78,11 +78,13 @@ std::optional<double> SlidingForce(const devices::PushRecord& r) {
   return mid[mid.size() / 2];
 }
 
-// Did the body stop translating while the finger still pushed it? Over the
-// last half of the contact, its centroid (tracked through the frames) moved
-// less than a quarter of the finger's travel.
+// Did the body stop translating while the finger still pushed it? In some
+// stretch of the contact covering `window_m` of finger travel, its centroid
+// (tracked through the frames) moved less than `ratio` of the finger's travel:
+// a free object keeps up with the finger, a bounded one at its stop only turns.
 bool Stalled(const devices::PushRecord& r, const std::vector<CameraFrame>& frames,
-             const track::BodyTrack& body, const Eigen::Vector2d& centroid, double speed) {
+             const track::BodyTrack& body, const Eigen::Vector2d& centroid, double speed,
+             double window_m = 0.01, double ratio = 0.2) {
   double t0 = -1, t1 = -1;
   for (const auto& s : r.path) {
     if (s.force_n <= 0) continue;
@@ -90,18 +92,18 @@ bool Stalled(const devices::PushRecord& r, const std::vector<CameraFrame>& frame
     t1 = s.t_s;
   }
   if (t0 < 0 || body.path.size() != frames.size()) return false;
-  const double mid = 0.5 * (t0 + t1);
-  int a = -1, b = -1;
-  for (std::size_t f = 0; f < frames.size(); ++f) {
-    if (frames[f].t_s >= mid && frames[f].t_s <= t1 && a < 0) a = static_cast<int>(f);
-    if (frames[f].t_s <= t1) b = static_cast<int>(f);
+  for (std::size_t a = 0; a < frames.size(); ++a) {
+    if (frames[a].t_s < t0 + 0.1) continue;  // the body is still starting to move
+    for (std::size_t b = a + 1; b < frames.size() && frames[b].t_s <= t1; ++b) {
+      const double finger = speed * (frames[b].t_s - frames[a].t_s);
+      if (finger < window_m) continue;
+      const double moved =
+          (motion::Apply(body.path[b], centroid) - motion::Apply(body.path[a], centroid)).norm();
+      if (moved < ratio * finger) return true;
+      break;  // windows start at every frame; the shortest one that is long enough decides
+    }
   }
-  if (a < 0 || b <= a) return false;
-  const double finger = speed * (frames[b].t_s - frames[a].t_s);
-  if (finger < 0.005) return false;
-  const double moved =
-      (motion::Apply(body.path[b], centroid) - motion::Apply(body.path[a], centroid)).norm();
-  return moved < 0.25 * finger;
+  return false;
 }
 
 // Adds the wall time of its scope to `*into`.

@@ -51,10 +51,10 @@ struct ChildShape {
 };
 
 struct ClassifyOptions {
-  double sigma_m = 1e-4;               ///< noise of one residual component
-  double scale_error = 0.002;          ///< relative error of mark motions (heights, calibration)
-  double axis_center_sigma_m = 0.003;  ///< an axis turns about its centroid, within this
-  double turn_sigmas = 5.0;            ///< an axis must turn by this many sigmas of its angle
+  double sigma_m = 1e-4;                ///< noise of one residual component
+  double scale_error = 0.002;           ///< relative error of mark motions (heights, calibration)
+  double axis_center_sigma_m = 0.0015;  ///< an axis turns about its centroid, within this
+  double turn_sigmas = 5.0;             ///< an axis must turn by this many sigmas of its angle
   double min_direction_change_rad = M_PI / 3;
   double paper_threshold_m = 0.005;     ///< the paper's 5 mm (ClassifyPaper only)
   double round_fixed_confidence = 0.5;  ///< the most a round object's stillness is worth

@@ -1,6 +1,8 @@
 // hveval: accuracy of the pipeline against the scenes' truth, printed.
 //   hveval scan [--random N] [--noise K]
 //   hveval explore [--random N] [--noise K] [--estimator ours|paper|both]
+//                  [--only NAME] [--verbose 1]
+//   hveval random-scene SEED    prints the generated scene (hv-scene/1)
 // Scores every reference scene and N seeded random scenes (stacks,
 // neighbours, cylinders and boxes, all yaws). K multiplies the sensor and
 // camera noise of every scene.
@@ -69,6 +71,7 @@ const char* kClasses[] = {"unknown", "free", "bounded", "rail", "axis", "fixed"}
 struct ExploreTally {
   int scenes = 0, failed = 0, scenes_all_right = 0, arcs = 0, right = 0, pushes = 0,
       confident_wrong = 0, unknown = 0;
+  int scan_right_scenes = 0, scan_right_arcs = 0, scan_right_arcs_right = 0;
   int class_total[6] = {}, class_right[6] = {};
   double rail_err_sum = 0, rail_err_max = 0, axis_err_sum = 0, axis_err_max = 0;
   int rail_n = 0, axis_n = 0;
@@ -121,6 +124,17 @@ void RunExplore(hv::scene::Scene s, double noise, hv::jobs::Estimator est, Explo
   const auto sc = hv::testing::ScoreExplore(s, rig.TruthForEvaluation(), out.value->model,
                                             static_cast<int>(out.value->pushes.size()));
   const int right = sc.Right(kRailTolRad, kAxisTolM);
+  // Was the scan already right (objects, up to merged touching neighbours,
+  // and parents)? Pushing cannot mend a wrong decomposition.
+  const auto scan_score = hv::testing::ScoreScan(s, hv::world::SnapshotAtRest(s), out.value->scan);
+  const bool scan_ok = scan_score.matched == scan_score.expected_objects &&
+                       scan_score.parents_right == scan_score.matched &&
+                       scan_score.found_objects == scan_score.expected_objects;
+  if (scan_ok) {
+    ++t->scan_right_scenes;
+    t->scan_right_arcs += static_cast<int>(sc.arcs.size());
+    t->scan_right_arcs_right += right;
+  }
   t->arcs += static_cast<int>(sc.arcs.size());
   t->right += right;
   t->pushes += sc.pushes;
@@ -155,8 +169,9 @@ void RunExplore(hv::scene::Scene s, double noise, hv::jobs::Estimator est, Explo
       if (!a.parent_right && !a.node_id.empty()) wrong += " parent-wrong";
     }
   }
-  std::printf("%-24s arcs_right=%d/%zu nodes=%d pushes=%d sigma_um=%.1f%s\n", s.name.c_str(), right,
-              sc.arcs.size(), sc.nodes, sc.pushes, 1e6 * out.value->mark_sigma_m,
+  std::printf("%-24s arcs_right=%d/%zu nodes=%d pushes=%d sigma_um=%.1f scan=%s%s\n",
+              s.name.c_str(), right, sc.arcs.size(), sc.nodes, sc.pushes,
+              1e6 * out.value->mark_sigma_m, scan_ok ? "right" : "WRONG",
               wrong.empty() ? "" : ("  <-" + wrong).c_str());
 }
 
@@ -170,6 +185,11 @@ void ExploreSummary(const std::string& name, const ExploreTally& t) {
     if (t.class_total[c])
       std::printf("%s_%s_right=%d/%d\n", n, kClasses[c], t.class_right[c], t.class_total[c]);
   std::printf("%s_unknown_arcs=%d\n%s_confidently_wrong=%d\n", n, t.unknown, n, t.confident_wrong);
+  std::printf(
+      "%s_scan_right_scenes=%d\n%s_scan_right_arcs_right=%d/"
+      "%d\n%s_scan_right_arcs_right_pct=%.1f\n",
+      n, t.scan_right_scenes, n, t.scan_right_arcs_right, t.scan_right_arcs, n,
+      t.scan_right_arcs ? 100.0 * t.scan_right_arcs_right / t.scan_right_arcs : 0.0);
   std::printf("%s_pushes_per_object=%.2f\n", n, t.arcs ? double(t.pushes) / t.arcs : 0.0);
   if (t.rail_n)
     std::printf("%s_rail_direction_error_deg_mean=%.3f\n%s_rail_direction_error_deg_max=%.3f\n", n,
@@ -211,6 +231,11 @@ int Explore(int random, double noise, const std::string& estimators) {
 
 int main(int argc, char** argv) {
   const std::string mode = argc >= 2 ? argv[1] : "";
+  if (mode == "random-scene" && argc == 3) {  // the generated scene, to run it elsewhere
+    std::printf("%s",
+                hv::scene::SceneToJsonText(hv::testing::RandomScene(std::atoi(argv[2]))).c_str());
+    return 0;
+  }
   if (mode != "scan" && mode != "explore") {
     std::fprintf(stderr,
                  "usage: hveval scan [--random N] [--noise K]\n"
