@@ -322,7 +322,15 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
       bool stopped = false;
       for (std::size_t i = 0; i < u.size(); ++i)
         stopped = stopped || u[i]->blocked || u[i]->stalled;
-      if (!stopped) break;
+      if (!stopped) {
+        // Bounds farther than it slid are not excluded.
+        double slid = 0;
+        for (const auto& d : CentroidOffsets(c.motions, shape.centroid))
+          slid = std::max(slid, d.norm());
+        const double bounded = o.bounded_prior * std::max(0.0, 1.0 - slid / o.bound_range_m);
+        k.confidence *= 1.0 - bounded;
+        break;
+      }
       // Free motion that the force limit stopped: it met its bounds.
       k.type = ConstraintType::kBounded;
       const auto off = CentroidOffsets(c.motions, shape.centroid);
@@ -376,6 +384,8 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (!(round_fixed_confidence >= 0 && round_fixed_confidence <= 1))
     return bad("round_fixed_confidence must be in [0, 1]");
   if (min_marks < 2) return bad("min_marks must be >= 2");
+  if (!(bounded_prior >= 0 && bounded_prior < 1)) return bad("bounded_prior must be in [0, 1)");
+  if (!(bound_range_m > 0)) return bad("bound_range_m must be > 0");
   return true;
 }
 

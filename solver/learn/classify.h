@@ -60,6 +60,11 @@ struct ClassifyOptions {
   double round_fixed_confidence = 0.5;  ///< the most a round object's stillness is worth
   int min_marks = 2;                    ///< fewer marks seen: the push says nothing
   double min_rail_travel_m = 0.005;     ///< a rail slid less than this is slid along again
+  /// A free slide does not exclude bounds beyond it (Fig. 9's priority 3):
+  /// with this prior share of bounded objects, their stops spread up to
+  /// `bound_range_m`, a slide of D leaves P(bounded) = prior * (1 - D / range).
+  double bounded_prior = 0.2;
+  double bound_range_m = 0.025;
   bool IsValid(std::string* why) const;
 };
 

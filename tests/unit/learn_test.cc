@@ -53,10 +53,15 @@ ChildShape Box(const Eigen::Vector2d& c = {0.1, 0.05}) { return {c, false}; }
 TEST(ClassifyTest, ATurnAndSlideIsFreeFromOnePush) {
   std::mt19937_64 rng(1);
   const auto v = ClassifyByModelSelection(
-      {Observe(AboutPoint(0.15, {0.13, 0.07}, {0.01, 0.004}), {1, 0}, &rng)}, Box(), Options());
+      {Observe(AboutPoint(0.15, {0.13, 0.07}, {0.03, 0.004}), {1, 0}, &rng)}, Box(), Options());
   EXPECT_EQ(v.constraint.type, ConstraintType::kFree);
   EXPECT_TRUE(v.settled);
   EXPECT_GT(v.constraint.confidence, 0.95);
+  // A short slide is free too, but bounds just beyond it are not excluded.
+  const auto short_slide = ClassifyByModelSelection(
+      {Observe(AboutPoint(0.05, {0.13, 0.07}, {0.004, 0.0}), {1, 0}, &rng)}, Box(), Options());
+  EXPECT_EQ(short_slide.constraint.type, ConstraintType::kFree);
+  EXPECT_LT(short_slide.constraint.confidence, 0.9);
 }
 
 TEST(ClassifyTest, TurningAboutItsCentroidIsAnAxisWithItsCentre) {
