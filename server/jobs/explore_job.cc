@@ -78,32 +78,33 @@ std::optional<double> SlidingForce(const devices::PushRecord& r) {
   return mid[mid.size() / 2];
 }
 
-// Did the body stop translating while the finger still pushed it? In some
-// stretch of the contact covering `window_m` of finger travel, its centroid
-// (tracked through the frames) moved less than `ratio` of the finger's travel:
-// a free object keeps up with the finger, a bounded one at its stop only turns.
-bool Stalled(const devices::PushRecord& r, const std::vector<CameraFrame>& frames,
-             const track::BodyTrack& body, const Eigen::Vector2d& centroid, double speed,
-             double window_m = 0.01, double ratio = 0.2) {
+// How fast the body's centroid (tracked through the frames) moved against the
+// finger over the last `window_m` (or more) of finger travel before the
+// contact ended: a free object keeps up with the finger to the end, a bounded
+// one at its stop only turns. (Earlier stretches do not count: a free object
+// pushed near a corner first turns about a point near its centroid.)
+std::optional<double> EndSpeedRatio(const devices::PushRecord& r,
+                                    const std::vector<CameraFrame>& frames,
+                                    const track::BodyTrack& body, const Eigen::Vector2d& centroid,
+                                    double speed, double window_m = 0.01) {
   double t0 = -1, t1 = -1;
   for (const auto& s : r.path) {
     if (s.force_n <= 0) continue;
     if (t0 < 0) t0 = s.t_s;
     t1 = s.t_s;
   }
-  if (t0 < 0 || body.path.size() != frames.size()) return false;
-  for (std::size_t a = 0; a < frames.size(); ++a) {
-    if (frames[a].t_s < t0 + 0.1) continue;  // the body is still starting to move
-    for (std::size_t b = a + 1; b < frames.size() && frames[b].t_s <= t1; ++b) {
-      const double finger = speed * (frames[b].t_s - frames[a].t_s);
-      if (finger < window_m) continue;
-      const double moved =
-          (motion::Apply(body.path[b], centroid) - motion::Apply(body.path[a], centroid)).norm();
-      if (moved < ratio * finger) return true;
-      break;  // windows start at every frame; the shortest one that is long enough decides
-    }
+  if (t0 < 0 || body.path.size() != frames.size()) return std::nullopt;
+  int b = -1;  // the last frame in contact
+  for (std::size_t f = 0; f < frames.size(); ++f)
+    if (frames[f].t_s <= t1) b = static_cast<int>(f);
+  for (int a = b - 1; a >= 0 && frames[a].t_s >= t0; --a) {
+    const double finger = speed * (frames[b].t_s - frames[a].t_s);
+    if (finger < window_m) continue;
+    const double moved =
+        (motion::Apply(body.path[b], centroid) - motion::Apply(body.path[a], centroid)).norm();
+    return moved / finger;
   }
-  return false;
+  return std::nullopt;
 }
 
 // Adds the wall time of its scope to `*into`.
@@ -318,7 +319,7 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
     for (const auto& bt : log.tracks.bodies) {
       Seen s;
       bt.Pairs(&s.before, &s.after);
-      if (auto groups = learn::FindSecondMotion(s.before, s.after, 3 * sigma_res)) {
+      if (auto groups = learn::FindSecondMotion(s.before, s.after, sigma_res)) {
         Seen a, b;
         for (std::size_t k = 0; k < s.before.size(); ++k) {
           const bool in_a = std::find(groups->begin(), groups->end(), k) != groups->end();
@@ -381,14 +382,19 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
       if (cs.motion) ev.motion = *cs.motion;
       learn::PushObservation obs;
       obs.blocked = pushed.value->blocked;
+      obs.through_centroid = intent.kind == learn::PushIntent::Kind::kThroughCentroid;
       for (const auto& bt : log.tracks.bodies) {
         const model::Node* n = m.FindNode(id);
         // (A body that split has no one path to judge by.)
-        if (bt.id == id && n && !bt.path.empty() && split_pieces.empty())
-          obs.stalled = Stalled(*pushed.value, frames, bt, n->centroid.head<2>(), o.push_speed_m_s);
+        if (bt.id == id && n && !bt.path.empty() && split_pieces.empty()) {
+          if (auto ratio = EndSpeedRatio(*pushed.value, frames, bt, n->centroid.head<2>(),
+                                         o.push_speed_m_s)) {
+            obs.end_speed_ratio = *ratio;
+          }
+        }
       }
       // Stopped against a neighbour, not by a bound of its own: no evidence of bounds.
-      if ((obs.stalled || obs.blocked) && cs.motion) {
+      if ((obs.end_speed_ratio < 0.3 || obs.blocked) && cs.motion) {
         const model::Node* n = m.FindNode(id);
         const Polygon2 moved = learn::MovePolygon(n->footprint, *cs.motion);
         for (const auto& other : m.nodes) {
@@ -402,7 +408,8 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
                                      ? learn::MovePolygon(other.footprint, *it->second.motion)
                                      : other.footprint;
           if (decompose::ConvexDistance(moved, there) < o.neighbour_contact_m) {
-            obs.stalled = obs.blocked = false;
+            obs.end_speed_ratio = 1.0;
+            obs.blocked = false;
             as.failure = "stopped against " + other.id;
           }
         }

@@ -319,9 +319,25 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
       k.center = c.axis_center;
       break;
     case ConstraintType::kFree: {
+      // Stopped: the force limit, a spin at the end, or a push without
+      // moment that slowed down (nothing turns it, so only a bound stops it).
       bool stopped = false;
-      for (std::size_t i = 0; i < u.size(); ++i)
-        stopped = stopped || u[i]->blocked || u[i]->stalled;
+      const PushObservation* doubt = nullptr;
+      for (const auto* p : u) {
+        const double limit = p->through_centroid ? o.doubtful_ratio : o.stall_ratio;
+        stopped = stopped || p->blocked || p->end_speed_ratio < limit;
+        if (!p->through_centroid && p->end_speed_ratio < o.doubtful_ratio) doubt = p;
+        if (p->through_centroid) doubt = nullptr;  // checked
+      }
+      if (!stopped && doubt) {
+        v.settled = false;
+        v.next = NextPush::kBoundedSide;
+        v.next_direction = doubt->direction;
+        k.reason = "slowed to " + std::to_string(static_cast<int>(100 * doubt->end_speed_ratio)) +
+                   "% of the finger's speed: a bound or a turn; checking with a push through "
+                   "its centroid";
+        return v;
+      }
       if (!stopped) {
         // Bounds farther than it slid are not excluded.
         double slid = 0;
@@ -346,7 +362,9 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
       // bounded, and the explorer pushes back through the centroid.
       std::vector<Eigen::Vector2d> stops;
       for (const auto* p : u)
-        if (p->blocked || p->stalled) stops.push_back(p->direction);
+        if (p->blocked ||
+            p->end_speed_ratio < (p->through_centroid ? o.doubtful_ratio : o.stall_ratio))
+          stops.push_back(p->direction);
       bool opposite = false;
       for (std::size_t i = 0; i < stops.size(); ++i)
         for (std::size_t j = i + 1; j < stops.size(); ++j)
@@ -386,6 +404,8 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (min_marks < 2) return bad("min_marks must be >= 2");
   if (!(bounded_prior >= 0 && bounded_prior < 1)) return bad("bounded_prior must be in [0, 1)");
   if (!(bound_range_m > 0)) return bad("bound_range_m must be > 0");
+  if (!(stall_ratio > 0 && stall_ratio <= doubtful_ratio && doubtful_ratio < 1))
+    return bad("need 0 < stall_ratio <= doubtful_ratio < 1");
   return true;
 }
 

@@ -35,10 +35,13 @@ struct PushObservation {
   motion::Points2 before, after;        ///< the child's marks, parent frame before the push
   Eigen::Vector2d direction{1.0, 0.0};  ///< of the finger, world, unit
   bool blocked = false;                 ///< the force limit stopped the finger
-  /// The child stopped translating while the finger still pushed it (it only
-  /// turned on): it met a bound that the force limit did not notice.
-  bool stalled = false;
-  bool touched = true;  ///< the finger met the child
+  /// How fast the child's centroid kept up with the finger at the end of the
+  /// contact (1: as fast). A bounded object at its stop only turns on (below
+  /// ClassifyOptions::stall_ratio); a free one pushed near a corner may slow
+  /// down too, so a middling ratio asks for a push through the centroid.
+  double end_speed_ratio = 1.0;
+  bool through_centroid = false;  ///< the push had (nearly) no moment
+  bool touched = true;            ///< the finger met the child
   /// How far the child's marks moved in the world: the mark-to-world mapping's
   /// scale error (ClassifyOptions::scale_error) grows with it.
   double world_motion_m = 0.0;
@@ -64,6 +67,8 @@ struct ClassifyOptions {
   /// with this prior share of bounded objects, their stops spread up to
   /// `bound_range_m`, a slide of D leaves P(bounded) = prior * (1 - D / range).
   double bounded_prior = 0.2;
+  double stall_ratio = 0.1;     ///< below: stopped at a bound
+  double doubtful_ratio = 0.3;  ///< below (and above stall_ratio): check through the centroid
   double bound_range_m = 0.025;
   bool IsValid(std::string* why) const;
 };

@@ -66,16 +66,22 @@ std::optional<std::vector<std::size_t>> FindSecondMotion(const motion::Points2& 
                                                          const motion::Points2& after,
                                                          double sigma) {
   const std::size_t n = before.size();
-  if (n < 4 || after.size() != n) return std::nullopt;
-  const double gate = 6 * sigma;
-  auto all = motion::FitClosedForm(before, after);
-  if (all.ok()) {
-    bool one = true;
-    for (std::size_t i = 0; i < n; ++i)
-      one = one && (motion::Apply(all.value->motion, before[i]) - after[i]).norm() <= gate;
-    if (one) return std::nullopt;
-  }
+  if (n < 4 || after.size() != n || !(sigma > 0)) return std::nullopt;
+  auto chi2_of = [&](const model::Motion2& m, const std::vector<std::size_t>& idx) {
+    double c = 0;
+    for (std::size_t k : idx) c += (motion::Apply(m, before[k]) - after[k]).squaredNorm();
+    return c / (sigma * sigma);
+  };
+  std::vector<std::size_t> all(n);
+  for (std::size_t k = 0; k < n; ++k) all[k] = k;
+  auto one = motion::FitClosedForm(before, after);
+  if (!one.ok()) return std::nullopt;
+  const double chi2_one = chi2_of(one.value->motion, all);
+  // One rigid motion explains the marks (chi-square within 4 sigma of its mean).
+  const double dof = 2.0 * n - 3;
+  if (chi2_one < dof + 4 * std::sqrt(2 * dof)) return std::nullopt;
   // Every pair of marks proposes a motion; keep the one most marks follow.
+  const double gate = 4 * sigma;
   std::vector<std::size_t> best;
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {
@@ -88,17 +94,25 @@ std::optional<std::vector<std::size_t>> FindSecondMotion(const motion::Points2& 
     }
   }
   if (best.size() < 2 || n - best.size() < 2) return std::nullopt;
-  // The rest must move as one too, or this is noise rather than two bodies.
-  motion::Points2 rb, ra;
-  for (std::size_t k = 0; k < n; ++k) {
-    if (std::find(best.begin(), best.end(), k) != best.end()) continue;
-    rb.push_back(before[k]);
-    ra.push_back(after[k]);
-  }
-  auto rest = motion::FitClosedForm(rb, ra);
-  if (!rest.ok()) return std::nullopt;
-  for (std::size_t k = 0; k < rb.size(); ++k)
-    if ((motion::Apply(rest.value->motion, rb[k]) - ra[k]).norm() > gate) return std::nullopt;
+  std::vector<std::size_t> rest;
+  for (std::size_t k = 0; k < n; ++k)
+    if (std::find(best.begin(), best.end(), k) == best.end()) rest.push_back(k);
+  auto fit_of = [&](const std::vector<std::size_t>& idx) {
+    motion::Points2 b, a;
+    for (std::size_t k : idx) {
+      b.push_back(before[k]);
+      a.push_back(after[k]);
+    }
+    return motion::FitClosedForm(b, a);
+  };
+  auto fa = fit_of(best), fb = fit_of(rest);
+  if (!fa.ok() || !fb.ok()) return std::nullopt;
+  // Two bodies must explain the marks much better than one: three more
+  // parameters (BIC) and both groups rigid within the gate.
+  const double chi2_two = chi2_of(fa.value->motion, best) + chi2_of(fb.value->motion, rest);
+  for (std::size_t k : rest)
+    if ((motion::Apply(fb.value->motion, before[k]) - after[k]).norm() > gate) return std::nullopt;
+  if (chi2_one - chi2_two < 3 * std::log(2.0 * n) + 10) return std::nullopt;
   return best;
 }
 

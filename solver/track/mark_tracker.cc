@@ -174,10 +174,16 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
             frames[0], depth, RegionsAround(frames[0], bodies, known, 2 * o.first_gate_m), o.marks),
         bodies, known, o.first_gate_m, &seen);
   std::vector<model::Motion2> current(bodies.size()), previous(bodies.size());
+  // Each mark on its own too: where it was last seen and how it moved then.
+  // What the volume saw as one object may be two, moving apart.
+  std::vector<std::vector<std::optional<Eigen::Vector2d>>> mark_at(bodies.size());
+  std::vector<std::vector<Eigen::Vector2d>> mark_step(bodies.size());
   for (std::size_t b = 0; b < bodies.size(); ++b) {
     r.bodies[b].first = seen[b];
     r.bodies[b].last = seen[b];
     r.bodies[b].path.push_back(model::Motion2{});
+    mark_at[b] = seen[b];
+    mark_step[b].assign(seen[b].size(), Eigen::Vector2d::Zero());
   }
 
   for (std::size_t f = 1; f < frames.size(); ++f) {
@@ -194,9 +200,29 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
     }
     // Look only where the marks can be: close around each body's predicted
     // marks, and farther around a body that lost them.
-    const auto near = RegionsAround(frames[f], bodies, predicted, 2 * o.gate_m);
+    std::vector<motion::Points2> own(bodies.size());  // each mark's own prediction
+    for (std::size_t b = 0; b < bodies.size(); ++b)
+      for (std::size_t i = 0; i < mark_at[b].size(); ++i)
+        own[b].push_back(mark_at[b][i] ? Eigen::Vector2d(*mark_at[b][i] + mark_step[b][i])
+                                       : predicted[b][i]);
+    auto near = RegionsAround(frames[f], bodies, predicted, 2 * o.gate_m);
+    for (const auto& r2 : RegionsAround(frames[f], bodies, own, 2 * o.gate_m)) near.push_back(r2);
     const auto found = observe::DetectMarksIn(frames[f], depth, near, o.marks);
     std::vector<bool> used = Match(frames[f], found, bodies, predicted, o.gate_m, &seen);
+    // Marks the body's motion lost: by their own prediction.
+    {
+      std::vector<std::vector<std::optional<Eigen::Vector2d>>> alone;
+      Match(frames[f], found, bodies, own, o.gate_m, &alone);
+      for (std::size_t b = 0; b < bodies.size(); ++b)
+        for (std::size_t i = 0; i < seen[b].size(); ++i)
+          if (!seen[b][i] && alone[b][i]) {
+            bool taken = false;
+            for (std::size_t c = 0; c < bodies.size() && !taken; ++c)
+              for (const auto& p : seen[c])
+                taken = taken || (p && (*p - *alone[b][i]).norm() < 1e-9);
+            if (!taken) seen[b][i] = alone[b][i];
+          }
+    }
     for (std::size_t b = 0; b < bodies.size(); ++b) {
       int matched = 0;
       for (const auto& p : seen[b]) matched += p.has_value();
@@ -232,6 +258,12 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
       }
       t.path.push_back(current[b]);
       t.last = seen[b];
+      for (std::size_t i = 0; i < seen[b].size(); ++i) {
+        if (!seen[b][i]) continue;
+        mark_step[b][i] =
+            mark_at[b][i] ? Eigen::Vector2d(*seen[b][i] - *mark_at[b][i]) : Eigen::Vector2d::Zero();
+        mark_at[b][i] = seen[b][i];
+      }
     }
   }
   return r;

@@ -119,7 +119,7 @@ TEST(ClassifyTest, StillnessIsFixedOnlyAfterTwoDirections) {
 TEST(ClassifyTest, AFreeMotionThatStalledIsBoundedAndAsksForTheOtherSide) {
   std::mt19937_64 rng(6);
   PushObservation o = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.01, 0}), {1, 0}, &rng);
-  o.stalled = true;
+  o.end_speed_ratio = 0.05;
   const auto v = ClassifyByModelSelection({o}, Box(), Options());
   EXPECT_EQ(v.constraint.type, ConstraintType::kBounded);
   EXPECT_FALSE(v.settled);
