@@ -12,6 +12,7 @@
 //   and arcs classed wrong with confidence >= 0.9; "ours" (Ceres + BIC) and
 //   "paper" (formula (1) + 5 mm) side by side.
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -75,6 +76,7 @@ struct ExploreTally {
   int class_total[6] = {}, class_right[6] = {};
   double rail_err_sum = 0, rail_err_max = 0, axis_err_sum = 0, axis_err_max = 0;
   int rail_n = 0, axis_n = 0;
+  std::vector<double> friction_ratio;
 };
 
 bool g_verbose = false;
@@ -151,6 +153,7 @@ void RunExplore(hv::scene::Scene s, double noise, hv::jobs::Estimator est, Explo
       t->rail_err_max = std::max(t->rail_err_max, *a.rail_direction_error_rad);
       ++t->rail_n;
     }
+    if (a.friction_weight_ratio) t->friction_ratio.push_back(*a.friction_weight_ratio);
     if (a.axis_center_error_m) {
       t->axis_err_sum += *a.axis_center_error_m;
       t->axis_err_max = std::max(t->axis_err_max, *a.axis_center_error_m);
@@ -194,6 +197,13 @@ void ExploreSummary(const std::string& name, const ExploreTally& t) {
   if (t.rail_n)
     std::printf("%s_rail_direction_error_deg_mean=%.3f\n%s_rail_direction_error_deg_max=%.3f\n", n,
                 t.rail_err_sum / t.rail_n * 180 / M_PI, n, t.rail_err_max * 180 / M_PI);
+  if (!t.friction_ratio.empty()) {
+    std::vector<double> r = t.friction_ratio;
+    std::sort(r.begin(), r.end());
+    std::printf("%s_friction_weight_over_truth_median=%.2f\n%s_friction_weight_over_truth_p10=%.2f\n"
+                "%s_friction_weight_over_truth_p90=%.2f\n",
+                n, r[r.size() / 2], n, r[r.size() / 10], n, r[(9 * r.size()) / 10]);
+  }
   if (t.axis_n)
     std::printf("%s_axis_center_error_mm_mean=%.2f\n%s_axis_center_error_mm_max=%.2f\n", n,
                 1e3 * t.axis_err_sum / t.axis_n, n, 1e3 * t.axis_err_max);

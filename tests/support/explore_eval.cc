@@ -101,6 +101,11 @@ ExploreScore ScoreExplore(const scene::Scene& s, const world::Snapshot& truth,
       const double c = std::abs(d.normalized().dot(arc->constraint.direction.normalized()));
       a.rail_direction_error_rad = std::acos(std::min(1.0, c));
     }
+    if (a.truth == ConstraintType::kFree && a.found == ConstraintType::kFree &&
+        arc->constraint.friction_weight_n) {
+      const double truth_n = s.FrictionOf(i) * o.mass * 9.81;
+      a.friction_weight_ratio = *arc->constraint.friction_weight_n / truth_n;
+    }
     if (a.truth == ConstraintType::kAxis && a.found == ConstraintType::kAxis) {
       // The pin stays where the scene puts it (default the footprint centre)
       // relative to the carrier, so it moves as the carrier moved.

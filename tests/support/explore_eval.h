@@ -22,6 +22,8 @@ struct ArcScore {
   bool type_right = false;
   std::optional<double> rail_direction_error_rad;
   std::optional<double> axis_center_error_m;
+  /// free arcs: measured friction x weight over the true mu m g
+  std::optional<double> friction_weight_ratio;
   int pushes = 0;
   bool Right(double rail_tol_rad, double axis_tol_m) const;
 };

@@ -118,6 +118,34 @@ TEST(ExploreTest, FaultsNeverGiveAConfidentWrongClass) {
   }
 }
 
+TEST(ExploreTest, ACameraThatFailsMidwayLeavesTheRestUnknownWithTheReason) {
+  const scene::Scene s = scene::DefaultScene();
+  devices::EmulatedRig rig(s);
+  // After the first push the camera stops answering.
+  auto fail_camera = [&](const model::Model&) {
+    scene::DeviceFaults f;
+    f.camera_timeout = true;
+    rig.SetFaults(f);
+  };
+  const auto r = jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name,
+                                  {}, nullptr, false, fail_camera);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_FALSE(r.value->model.complete);
+  EXPECT_EQ(r.value->pushes.size(), 1u);
+  int unknown_with_camera = 0, settled = 0;
+  for (const auto& a : r.value->model.arcs) {
+    if (a.kind != model::ArcKind::kSupport) continue;
+    if (a.constraint.type == ConstraintType::kUnknown) {
+      ASSERT_TRUE(a.constraint.reason);
+      unknown_with_camera += a.constraint.reason->find("camera") != std::string::npos;
+    } else {
+      ++settled;
+    }
+  }
+  EXPECT_EQ(settled, 1);
+  EXPECT_EQ(unknown_with_camera, 2);
+}
+
 TEST(ExploreTest, BadOptionsAreRefusedByName) {
   scene::Scene s = scene::DefaultScene();
   devices::EmulatedRig rig(s);
