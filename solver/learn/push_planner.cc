@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "solver/decompose/decompose.h"
+#include "solver/learn/model_update.h"
 
 namespace hv::learn {
 namespace {
@@ -23,23 +24,6 @@ double Distance(const Polygon2& poly, const Eigen::Vector2d& p, Eigen::Vector2d*
   const double d = decompose::ConvexDistance(poly, Polygon2{p}, &a, &b);
   if (on) *on = a;
   return d;
-}
-
-Eigen::Vector2d Centroid(const Polygon2& p) {
-  double a = 0;
-  Eigen::Vector2d c = Eigen::Vector2d::Zero();
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Eigen::Vector2d& u = p[i];
-    const Eigen::Vector2d& v = p[(i + 1) % p.size()];
-    const double w = u.x() * v.y() - v.x() * u.y();
-    a += w;
-    c += w * (u + v);
-  }
-  if (std::abs(a) < 1e-15) {
-    for (const auto& q : p) c += q;
-    return c / std::max<std::size_t>(1, p.size());
-  }
-  return c / (3 * a);
 }
 
 double LineAngle(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -63,7 +47,7 @@ bool PlannerOptions::IsValid(std::string* why) const {
 
 bool IsRound(const Polygon2& fp) {
   if (fp.size() < 3) return false;
-  const Eigen::Vector2d c = Centroid(fp);
+  const Eigen::Vector2d c = PolygonCentroid(fp);
   double r = 0;
   for (const auto& p : fp) r = std::max(r, (p - c).norm());
   // A disk fills the circle through its farthest point; a square fills 64% of
@@ -85,7 +69,7 @@ Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const Pu
     return R::Fail("push planner: the intent's direction must be finite and travel > 0");
 
   const Polygon2& fp = node->footprint;
-  const Eigen::Vector2d c = Centroid(fp);
+  const Eigen::Vector2d c = PolygonCentroid(fp);
   const double base = support->contact_height.value_or(0.0);
   const double z = base + 0.5 * (node->top_height - base);
   // What the finger could hit at its height.

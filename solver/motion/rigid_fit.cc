@@ -22,6 +22,18 @@ std::string CheckPairs(const Points2& before, const Points2& after, std::size_t 
   return "";
 }
 
+// The mean of each point set.
+void Means(const Points2& before, const Points2& after, Eigen::Vector2d* cb, Eigen::Vector2d* ca) {
+  cb->setZero();
+  ca->setZero();
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    *cb += before[i];
+    *ca += after[i];
+  }
+  *cb /= static_cast<double>(before.size());
+  *ca /= static_cast<double>(after.size());
+}
+
 double Rms(const model::Motion2& m, const Points2& before, const Points2& after) {
   double s = 0;
   for (std::size_t i = 0; i < before.size(); ++i)
@@ -92,13 +104,8 @@ Result<MotionFit> FitFormula1(const Points2& before, const Points2& after) {
   // Nearest rotation to the 2x2 linear part (its polar factor's angle).
   f.motion.theta = std::atan2(Rt(1, 0) - Rt(0, 1), Rt(0, 0) + Rt(1, 1));
   // Translation that best fits the rotated marks (the affine t absorbs shear otherwise).
-  Eigen::Vector2d cb = Eigen::Vector2d::Zero(), ca = Eigen::Vector2d::Zero();
-  for (int i = 0; i < n; ++i) {
-    cb += before[i];
-    ca += after[i];
-  }
-  cb /= n;
-  ca /= n;
+  Eigen::Vector2d cb, ca;
+  Means(before, after, &cb, &ca);
   f.motion.t = ca - Eigen::Rotation2Dd(f.motion.theta) * cb;
   f.motion.rms_residual_m = Rms(f.motion, before, after);
   f.used = n;
@@ -108,13 +115,8 @@ Result<MotionFit> FitFormula1(const Points2& before, const Points2& after) {
 Result<MotionFit> FitClosedForm(const Points2& before, const Points2& after) {
   if (auto why = CheckPairs(before, after, 2); !why.empty()) return R::Fail("rigid fit: " + why);
   const int n = static_cast<int>(before.size());
-  Eigen::Vector2d cb = Eigen::Vector2d::Zero(), ca = Eigen::Vector2d::Zero();
-  for (int i = 0; i < n; ++i) {
-    cb += before[i];
-    ca += after[i];
-  }
-  cb /= n;
-  ca /= n;
+  Eigen::Vector2d cb, ca;
+  Means(before, after, &cb, &ca);
   double sxx = 0, sxy = 0, spread = 0;  // sum of dot and cross products of centred pairs
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector2d p = before[i] - cb, q = after[i] - ca;
