@@ -2,24 +2,80 @@
 // Exit codes: 0 done; 1 failed or refused; 2 usage error or invalid input
 // file; 3 no daemon answered within the timeout.
 //
-// This build has the offline commands (scene check, scene default, model
-// check); the commands that talk to hvd arrive with the daemon.
+// Offline: scene check, scene default, model check. Over DDS (docs/api.md):
+// status, scene load, scan, push, explore, model get|list|watch.
 
+#include <atomic>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include <unistd.h>
 #include <CLI/CLI.hpp>
 
 #include "devices/scene/scene_json.h"
+#include "server/dds/rpc_client.h"
 #include "solver/core/format_error.h"
+#include "solver/model/model_dot.h"
 #include "solver/model/model_json.h"
 
 namespace {
 
 constexpr int kExitOk = 0;
+constexpr int kExitFailed = 1;
 constexpr int kExitInvalid = 2;
+constexpr int kExitNoDaemon = 3;
+
+std::atomic<bool> g_stop{false};
+extern "C" void OnSignal(int) { g_stop = true; }
+
+int ExitOf(hv::dds::Code c) {
+  switch (c) {
+    case hv::dds::Code::kOk:
+      return kExitOk;
+    case hv::dds::Code::kInvalid:
+      return kExitInvalid;
+    case hv::dds::Code::kNoDaemon:
+      return kExitNoDaemon;
+    default:
+      return kExitFailed;
+  }
+}
+
+// Progress on stderr: a bar on a terminal, plain lines otherwise.
+void ShowProgress(double f, const std::string& stage) {
+  if (isatty(fileno(stderr))) {
+    const int filled = static_cast<int>(20 * f);
+    std::fprintf(stderr, "\r[%s%s] %3.0f%% %-60.60s%s", std::string(filled, '#').c_str(),
+                 std::string(20 - filled, ' ').c_str(), 100 * f, stage.c_str(), f >= 1 ? "\n" : "");
+  } else {
+    std::fprintf(stderr, "%3.0f%% %s\n", 100 * f, stage.c_str());
+  }
+}
+
+std::vector<double> Numbers(const std::string& text) {
+  std::vector<double> v;
+  std::size_t at = 0;
+  while (at <= text.size()) {
+    const std::size_t comma = text.find(',', at);
+    const std::string part =
+        text.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(part, &used));
+      if (used != part.size()) return {};
+    } catch (const std::exception&) {
+      return {};
+    }
+    if (comma == std::string::npos) break;
+    at = comma + 1;
+  }
+  return v;
+}
 
 void PrintWarnings(const std::vector<std::string>& warnings) {
   for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
@@ -59,10 +115,43 @@ int main(int argc, char** argv) {
   auto* scene_default =
       scene->add_subcommand("default", "print the built-in default scene (hvd without --scene)");
 
+  auto* scene_load = scene->add_subcommand("load", "put the emulators on another scene file");
+  scene_load->add_option("FILE", scene_file, "scene file (on the daemon's host)")->required();
+
   auto* model = app.add_subcommand("model", "models");
   model->require_subcommand(1);
   auto* model_check = model->add_subcommand("check", "validate an hv-model/1 file offline");
   model_check->add_option("FILE", model_file, "model file")->required();
+  std::string model_scene, format = "json";
+  std::int64_t version = 0;
+  auto* model_get = model->add_subcommand("get", "print the latest (or a given) model of a scene");
+  model_get->add_option("SCENE", model_scene, "scene (default: the daemon's current scene)");
+  model_get->add_option("--format", format, "json or dot")->check(CLI::IsMember({"json", "dot"}));
+  model_get->add_option("--version", version, "a stored version (default: the latest)")
+      ->check(CLI::PositiveNumber);
+  auto* model_list = model->add_subcommand("list", "every stored scene and its latest version");
+  auto* model_watch =
+      model->add_subcommand("watch", "print each new model version as one JSON line");
+  model_watch->add_option("SCENE", model_scene, "only this scene");
+
+  double wait_s = 0;
+  auto* status = app.add_subcommand("status", "the daemon's state");
+  status->add_option("--wait", wait_s, "wait this long for a daemon to answer")
+      ->check(CLI::NonNegativeNumber);
+  bool json = false;
+  auto* scan = app.add_subcommand("scan", "observe, carve, decompose: the initial graph");
+  scan->add_flag("--json", json, "print the model");
+  auto* explore = app.add_subcommand("explore", "scan, then push until every arc is settled");
+  explore->add_flag("--json", json, "print the model");
+  std::string object, direction, point;
+  double distance = 0;
+  auto* push = app.add_subcommand("push", "push one object");
+  push->add_option("OBJECT", object, "model object id")->required();
+  push->add_option("--direction", direction, "DX,DY");
+  push->add_option("--point", point, "X,Y,Z (finger start, outside every object)");
+  push->add_option("--distance", distance, "finger travel after contact, m")
+      ->check(CLI::PositiveNumber);
+  push->add_flag("--json", json, "print the model");
 
   try {
     app.parse(argc, argv);
@@ -85,6 +174,97 @@ int main(int argc, char** argv) {
   if (model_check->parsed()) {
     return RunCheck([&](std::vector<std::string>* w) { hv::model::LoadModelFile(model_file, w); });
   }
-  std::cerr << app.help();
-  return kExitInvalid;
+
+  // Everything below talks to the daemon.
+  hv::dds::Call call;
+  bool patient = false;
+  if (status->parsed()) {
+    call.op = hv::dds::Op::kStatus;
+    if (wait_s > 0) timeout_s = wait_s;
+  } else if (scene_load->parsed()) {
+    call.op = hv::dds::Op::kSceneLoad;
+    call.scene = std::filesystem::absolute(scene_file).string();
+    patient = true;
+  } else if (scan->parsed() || explore->parsed()) {
+    call.op = scan->parsed() ? hv::dds::Op::kScan : hv::dds::Op::kExplore;
+    patient = true;  // waits as long as the job makes progress
+  } else if (push->parsed()) {
+    call.op = hv::dds::Op::kPush;
+    call.object = object;
+    call.distance = distance;
+    if (!direction.empty()) {
+      const auto d = Numbers(direction);
+      if (d.size() != 2 || !std::isfinite(d[0]) || !std::isfinite(d[1]) ||
+          (d[0] == 0 && d[1] == 0)) {
+        std::cerr << "hvctl: --direction: must be DX,DY, finite and not zero, got \"" << direction
+                  << "\"\n";
+        return kExitInvalid;
+      }
+      call.direction = Eigen::Vector2d(d[0], d[1]);
+    }
+    if (!point.empty()) {
+      const auto p = Numbers(point);
+      if (p.size() != 3 || !std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {
+        std::cerr << "hvctl: --point: must be X,Y,Z and finite, got \"" << point << "\"\n";
+        return kExitInvalid;
+      }
+      call.point = Eigen::Vector3d(p[0], p[1], p[2]);
+    }
+    patient = true;
+  } else if (model_get->parsed()) {
+    call.op = hv::dds::Op::kModelGet;
+    call.scene = model_scene;
+    call.version = version;
+  } else if (model_list->parsed()) {
+    call.op = hv::dds::Op::kModelList;
+  } else if (!model_watch->parsed()) {
+    std::cerr << app.help();
+    return kExitInvalid;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  try {
+    hv::dds::RpcClient client(domain);
+    if (model_watch->parsed()) {
+      client.Watch(
+          [&](const hv::model::Model& m) {
+            if (model_scene.empty() || m.scene == model_scene) {
+              std::cout << hv::model::ModelToJsonText(m, -1) << std::endl;
+            }
+            return true;
+          },
+          [] { return g_stop.load(); });
+      return kExitOk;
+    }
+    const auto timeout = std::chrono::milliseconds(static_cast<long>(timeout_s * 1000));
+    const hv::dds::Answer a = client.Send(call, timeout, patient, ShowProgress);
+    if (a.code != hv::dds::Code::kOk) {
+      std::cerr << "hvctl: " << hv::dds::CodeName(a.code) << ": " << a.message << "\n";
+      return ExitOf(a.code);
+    }
+    if (status->parsed()) {
+      std::cout << "daemon: " << a.state << "; scene: " << a.scene << "\n";
+    } else if (model_list->parsed()) {
+      for (const auto& m : a.models)
+        std::cout << m.scene << " version " << m.version
+                  << (m.complete ? " complete" : " incomplete") << " (" << m.versions
+                  << " stored)\n";
+    } else if (model_get->parsed() && a.model) {
+      std::cout << (format == "dot" ? hv::model::ModelToDot(*a.model)
+                                    : hv::model::ModelToJsonText(*a.model));
+    } else if (scene_load->parsed()) {
+      std::cout << "scene " << a.scene << " loaded\n";
+    } else if (json && a.model) {
+      std::cout << hv::model::ModelToJsonText(*a.model);
+    } else if (a.model) {
+      std::cout << a.model->scene << " version " << a.model->version
+                << (a.model->complete ? " complete" : " incomplete") << "\n";
+    }
+    return kExitOk;
+  } catch (const std::exception& e) {
+    std::cerr << "hvctl: " << e.what() << "\n";
+    return kExitFailed;
+  }
 }

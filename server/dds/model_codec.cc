@@ -76,8 +76,10 @@ IdlModel::IdlModel() { std::memset(&msg_, 0, sizeof msg_); }
 
 IdlModel::~IdlModel() { dds_sample_free(&msg_, &hv_msg_Model_desc, DDS_FREE_CONTENTS); }
 
-void ToIdl(const model::Model& m, IdlModel* out) {
-  hv_msg_Model& msg = *out->get();
+void ToIdl(const model::Model& m, IdlModel* out) { ToIdl(m, out->get()); }
+
+void ToIdl(const model::Model& m, hv_msg_Model* out) {
+  hv_msg_Model& msg = *out;
   msg.scene = Str(m.scene);
   msg.version = m.version;
   msg.complete = m.complete;

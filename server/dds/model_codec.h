@@ -24,6 +24,8 @@ class IdlModel {
 
 /// Fills `out` (which must be empty) from `model`.
 void ToIdl(const model::Model& model, IdlModel* out);
+/// The same into a sample some other owner frees (a sequence element of a reply).
+void ToIdl(const model::Model& model, hv_msg_Model* out);
 
 /// Converts and validates a received sample.
 /// @throws FormatError (source `source`) when it breaks a rule of hv-model/1.

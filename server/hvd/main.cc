@@ -1,10 +1,12 @@
-// hvd: the Haptic Vision daemon (../shared/spec/commands.md).
+// hvd: the Haptic Vision daemon (../shared/spec/commands.md, docs/api.md).
 //   hvd [--scene FILE] [--domain N] [--store PATH] [--config FILE] [--log-level LEVEL]
-//   hvd --scene FILE --once scan
-// This build runs jobs once (--once): the emulators on the scene, the job,
-// the hv-model/1 JSON on stdout, progress on stderr. The DDS service arrives
-// with the daemon issue; until then `hvd` without --once says so and exits 1.
+//   hvd --scene FILE --once scan|explore
+// Without --once: the DDS service on the emulators until SIGINT or SIGTERM.
+// With --once: the job on the emulators, the hv-model/1 JSON on stdout,
+// progress on stderr; the same pipeline code.
 
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 
@@ -12,12 +14,16 @@
 #include <iostream>
 #include <string>
 
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
 #include "devices/rig/emulated_rig.h"
 #include "devices/scene/scene_json.h"
 #include "server/jobs/explore_job.h"
 #include "server/jobs/scan_job.h"
+#include "server/service/daemon.h"
+#include "server/store/model_store.h"
 #include "solver/core/format_error.h"
 #include "solver/model/model_json.h"
 #include "solver/scan/pictures.h"
@@ -27,6 +33,9 @@ namespace {
 constexpr int kExitOk = 0;
 constexpr int kExitFailed = 1;
 constexpr int kExitInvalid = 2;
+
+std::atomic<bool> g_stop{false};
+extern "C" void OnSignal(int) { g_stop = true; }
 
 }  // namespace
 
@@ -64,8 +73,28 @@ int main(int argc, char** argv) {
     return kExitInvalid;
   }
   if (once.empty()) {
-    std::cerr << "hvd: the DDS service is not built yet; run a job with --once scan\n";
-    return kExitFailed;
+    // Logs on stderr, one line each.
+    auto logger = spdlog::stderr_color_mt("hvd");
+    spdlog::set_default_logger(logger);
+    spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %l hvd: %v");
+    spdlog::set_level(spdlog::level::from_str(log_level));
+    struct sigaction sa {};
+    sa.sa_handler = OnSignal;
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    try {
+      hv::service::DaemonOptions o;
+      o.domain = domain;
+      o.store_path = store.empty() ? hv::store::DefaultStorePath() : store;
+      o.scene = scene;
+      hv::service::Daemon daemon(o);
+      daemon.Run(g_stop);
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+      return kExitFailed;
+    }
+    spdlog::info("stopped");
+    return kExitOk;
   }
 
   hv::devices::EmulatedRig rig(scene);

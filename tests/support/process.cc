@@ -74,4 +74,55 @@ CommandResult RunCommand(const std::vector<std::string>& argv, double timeout_s)
   return r;
 }
 
+ChildProcess::ChildProcess(const std::vector<std::string>& argv) {
+  char err_tmpl[] = "/tmp/hv_child_err_XXXXXX";
+  const int err_fd = mkstemp(err_tmpl);
+  err_path_ = err_tmpl;
+  pid_ = fork();
+  if (pid_ == 0) {
+    setpgid(0, 0);
+    const int null_fd = open("/dev/null", O_RDWR);
+    dup2(null_fd, STDIN_FILENO);
+    dup2(null_fd, STDOUT_FILENO);
+    dup2(err_fd, STDERR_FILENO);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    std::fprintf(stderr, "cannot exec %s\n", args[0]);
+    _exit(127);
+  }
+  if (pid_ > 0) setpgid(pid_, pid_);
+  close(err_fd);
+}
+
+ChildProcess::~ChildProcess() {
+  if (pid_ > 0 && !reaped_) {
+    kill(-pid_, SIGKILL);
+    waitpid(pid_, &status_, 0);
+  }
+  std::remove(err_path_.c_str());
+}
+
+bool ChildProcess::running() {
+  if (pid_ <= 0 || reaped_) return false;
+  if (waitpid(pid_, &status_, WNOHANG) == pid_) reaped_ = true;
+  return !reaped_;
+}
+
+void ChildProcess::Signal(int signal) {
+  if (pid_ > 0 && !reaped_) kill(pid_, signal);
+}
+
+int ChildProcess::Wait(double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (running()) {
+    if (std::chrono::steady_clock::now() > deadline) return -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return reaped_ && WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
+}
+
+std::string ChildProcess::Stderr() const { return Slurp(err_path_); }
+
 }  // namespace hv::testing

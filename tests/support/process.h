@@ -21,4 +21,26 @@ CommandResult RunCommand(const std::vector<std::string>& argv, double timeout_s 
 /// The path of a program in build/bin.
 std::string BinPath(const std::string& program);
 
+/// A program running in the background in its own process group, its
+/// stderr into a file. The destructor kills the group and reaps it.
+class ChildProcess {
+ public:
+  explicit ChildProcess(const std::vector<std::string>& argv);
+  ~ChildProcess();
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  bool running();
+  void Signal(int signal);
+  /// The exit code once it exits within `timeout_s`; -1 otherwise.
+  int Wait(double timeout_s);
+  std::string Stderr() const;
+
+ private:
+  int pid_ = -1;
+  bool reaped_ = false;
+  int status_ = 0;
+  std::string err_path_;
+};
+
 }  // namespace hv::testing

@@ -1,0 +1,120 @@
+// The daemon end to end: the real hvd and hvctl processes on a private
+// domain over loopback (CYCLONEDDS_URI), a store in a temporary folder.
+// Every started process is killed when the test ends, pass or fail.
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "server/dds/entity.h"
+#include "solver/model/model_json.h"
+#include "tests/support/process.h"
+
+namespace hv {
+namespace {
+
+namespace fs = std::filesystem;
+using hv::testing::BinPath;
+using hv::testing::ChildProcess;
+using hv::testing::RunCommand;
+
+class DaemonTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    // Loopback only, and a domain of this test process's own.
+    setenv("CYCLONEDDS_URI", dds::LoopbackConfigXml().c_str(), 1);
+    domain_ = std::to_string(1 + ::getpid() % 99);  // dds_model_test uses 100..199
+    dir_ = fs::temp_directory_path() / ("hv_daemon_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    daemon_.reset();
+    fs::remove_all(dir_);
+  }
+  void StartDaemon(const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> argv = {BinPath("hvd"), "--domain", domain_, "--store",
+                                     (dir_ / "models.sqlite").string()};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    daemon_ = std::make_unique<ChildProcess>(argv);
+    const auto up = Hvctl({"status", "--wait", "20"});
+    ASSERT_EQ(up.exit_code, 0) << up.err << daemon_->Stderr();
+  }
+  testing::CommandResult Hvctl(std::vector<std::string> args, double timeout_s = 120) {
+    std::vector<std::string> argv = {BinPath("hvctl"), "--domain", domain_, "--timeout", "20"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return RunCommand(argv, timeout_s);
+  }
+  std::string domain_;
+  fs::path dir_;
+  std::unique_ptr<ChildProcess> daemon_;
+};
+
+TEST_F(DaemonTest, ExploreOverDdsThenListGetWatchAndAStopThatExitsZero) {
+  StartDaemon();
+  const auto ex = Hvctl({"explore", "--json"});
+  ASSERT_EQ(ex.exit_code, 0) << ex.err;
+  const model::Model m = model::ParseModel(ex.out, "explore");
+  EXPECT_TRUE(m.complete);
+  EXPECT_EQ(m.version, 1);
+  EXPECT_NE(ex.err.find("explore done"), std::string::npos) << "progress on stderr";
+
+  const auto list = Hvctl({"model", "list"});
+  EXPECT_EQ(list.exit_code, 0);
+  EXPECT_EQ(list.out, "default version 1 complete (1 stored)\n");
+  const auto get = Hvctl({"model", "get"});
+  ASSERT_EQ(get.exit_code, 0) << get.err;
+  EXPECT_EQ(model::ParseModel(get.out, "get"), m);
+
+  // A subscriber that joins now gets the latest version at once.
+  const auto watch = RunCommand({"/usr/bin/timeout", "-s", "INT", "3", BinPath("hvctl"), "--domain",
+                                 domain_, "model", "watch"},
+                                10);
+  ASSERT_FALSE(watch.out.empty()) << watch.err;
+  EXPECT_EQ(model::ParseModel(watch.out.substr(0, watch.out.find('\n')), "watch"), m);
+
+  daemon_->Signal(SIGTERM);
+  EXPECT_EQ(daemon_->Wait(10), 0) << daemon_->Stderr();
+}
+
+TEST_F(DaemonTest, BadRequestsGetClearErrorsAndTheDaemonKeepsServing) {
+  StartDaemon();
+  const auto missing = Hvctl({"model", "get", "no-such-scene"});
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("no model of scene \"no-such-scene\""), std::string::npos)
+      << missing.err;
+  const auto nan = Hvctl({"push", "o1", "--direction", "nan,1"});
+  EXPECT_EQ(nan.exit_code, 2);
+  EXPECT_NE(nan.err.find("--direction"), std::string::npos) << nan.err;
+  const auto no_file = Hvctl({"scene", "load", (dir_ / "absent.json").string()});
+  EXPECT_EQ(no_file.exit_code, 2) << no_file.err;
+  EXPECT_NE(no_file.err.find("absent.json"), std::string::npos) << no_file.err;
+  EXPECT_EQ(Hvctl({"status"}).exit_code, 0) << "still serving";
+}
+
+TEST_F(DaemonTest, ARestartWithTheSameStoreServesTheSameVersions) {
+  StartDaemon();
+  ASSERT_EQ(Hvctl({"scan"}).exit_code, 0);
+  ASSERT_EQ(Hvctl({"scan"}).exit_code, 0);
+  const auto before = Hvctl({"model", "get", "default", "--version", "2"});
+  ASSERT_EQ(before.exit_code, 0) << before.err;
+  daemon_->Signal(SIGINT);
+  ASSERT_EQ(daemon_->Wait(10), 0);
+  StartDaemon();
+  EXPECT_EQ(Hvctl({"model", "list"}).out, "default version 2 incomplete (2 stored)\n");
+  const auto after = Hvctl({"model", "get", "default", "--version", "2"});
+  EXPECT_EQ(after.out, before.out);
+}
+
+TEST(DaemonAbsentTest, NoDaemonIsExit3) {
+  setenv("CYCLONEDDS_URI", dds::LoopbackConfigXml().c_str(), 1);
+  const auto r = RunCommand({BinPath("hvctl"), "--domain", "229", "--timeout", "1", "status"}, 20);
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("no daemon answered"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace hv
