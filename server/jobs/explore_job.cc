@@ -152,8 +152,10 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
   using R = Result<ExploreOutput>;
   std::string why;
   if (!o.IsValid(&why)) return R::Fail("explore: options: " + why);
+  double reported = 0;  // progress never goes back, though the arcs to settle may grow
   auto report = [&](double f, const std::string& stage) {
-    if (progress) progress(f, stage);
+    reported = std::max(reported, f);
+    if (progress) progress(reported, stage);
   };
   ExploreOutput out;
   ExploreTimings& timing = out.timings;
