@@ -29,6 +29,7 @@ std::string Str(const char* s) { return s ? s : ""; }
 struct RpcClient::Impl {
   Entity domain, participant, request_topic, reply_topic, progress_topic, model_topic;
   Entity request_writer, reply_reader, progress_reader;
+  Entity waitset;  // wakes on a reply or a progress sample: no polling delay
 };
 
 const char* CodeName(Code c) {
@@ -77,6 +78,18 @@ RpcClient::RpcClient(int domain, const std::string& config) : impl_(std::make_un
   c.progress_reader =
       Entity(dds_create_reader(p, c.progress_topic.get(), progress, nullptr), "progress reader");
   for (dds_qos_t* q : {requests, replies, progress}) dds_delete_qos(q);
+  c.waitset = Entity(dds_create_waitset(p), "dds_create_waitset");
+  // The read conditions belong to their readers and go with them.
+  Check(dds_waitset_attach(c.waitset.get(),
+                           Check(dds_create_readcondition(c.reply_reader.get(), DDS_ANY_STATE),
+                                 "dds_create_readcondition"),
+                           0),
+        "dds_waitset_attach");
+  Check(dds_waitset_attach(c.waitset.get(),
+                           Check(dds_create_readcondition(c.progress_reader.get(), DDS_ANY_STATE),
+                                 "dds_create_readcondition"),
+                           1),
+        "dds_waitset_attach");
   // Unique enough: host process and a random tag (a participant GUID would do too).
   std::random_device rd;
   requester_ = "hvctl-" + std::to_string(::getpid()) + "-" + std::to_string(rd());
@@ -160,7 +173,7 @@ Answer RpcClient::Send(const Call& call, std::chrono::milliseconds timeout, bool
       if (ours) return a;
       continue;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    dds_waitset_wait(c.waitset.get(), nullptr, 0, DDS_MSECS(50));
   }
   a.code = Code::kNoDaemon;
   a.message = "no reply within " + std::to_string(timeout.count() / 1000.0) + " s";

@@ -6,9 +6,21 @@
 //   hvbench carve [--quick]    carving the desk's five views, beside OctoMap (goal >= 100x)
 //   hvbench explore [--quick]  the whole exploration of desk.json, emulated devices
 //                              included (goal <= 2 s), and the robot time it stands for
-// Later stages add rpc, fanout and sim.
+//   hvbench rpc [--quick]      request/reply round trip with a real hvd process, beside
+//                              ddsperf's ping-pong in the same run (goal: ratio <= 2)
+// Later stages add fanout and sim.
 
 #include <algorithm>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include <sys/wait.h>
+#include <unistd.h>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -21,9 +33,12 @@
 #include "devices/range_sensor/range_sensor.h"
 #include "devices/rig/emulated_rig.h"
 #include "devices/scene/scene_json.h"
+#include "server/dds/entity.h"
+#include "server/dds/rpc_client.h"
 #include "server/jobs/explore_job.h"
 #include "solver/carve/volume.h"
 #include "solver/observe/viewpoints.h"
+#include "tests/support/process.h"
 
 namespace {
 
@@ -211,11 +226,68 @@ int Explore(bool quick) {
   return 0;
 }
 
+// ddsperf's median latency (half a round trip, us) from its last report line.
+std::optional<double> DdsperfMedianUs(int domain, double seconds) {
+  const std::string d = std::to_string(domain);
+  hv::testing::ChildProcess pong({"/usr/bin/ddsperf", "-i", d, "pong"});
+  const auto ping = hv::testing::RunCommand(
+      {"/usr/bin/ddsperf", "-i", d, "-D", std::to_string(static_cast<int>(seconds)), "ping"},
+      seconds + 10);
+  std::optional<double> last;
+  const std::regex median(R"( 50% ([0-9.]+)us)");
+  std::istringstream lines(ping.out + ping.err);
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (std::regex_search(line, m, median)) last = std::stod(m[1]);
+  }
+  return last;
+}
+
+int Rpc(bool quick) {
+  setenv("CYCLONEDDS_URI", hv::dds::LoopbackConfigXml().c_str(), 1);
+  const int domain = 200 + ::getpid() % 30;
+  const auto store = std::filesystem::temp_directory_path() /
+                     ("hvbench_rpc_" + std::to_string(::getpid()) + ".sqlite");
+  hv::testing::ChildProcess hvd({hv::testing::BinPath("hvd"), "--domain", std::to_string(domain),
+                                 "--store", store.string(), "--log-level", "warn"});
+  hv::dds::RpcClient client(domain);
+  hv::dds::Call status;
+  if (client.Send(status, std::chrono::seconds(20)).code != hv::dds::Code::kOk) {
+    std::fprintf(stderr, "hvbench rpc: hvd did not answer\n");
+    return 1;
+  }
+  const int n = quick ? 300 : 3000;
+  std::vector<double> us;
+  for (int i = 0; i < n; ++i) {
+    const auto t0 = Clock::now();
+    const auto a = client.Send(status, std::chrono::seconds(5));
+    us.push_back(1e6 * Seconds(t0, Clock::now()));
+    if (a.code != hv::dds::Code::kOk) {
+      std::fprintf(stderr, "hvbench rpc: %s\n", a.message.c_str());
+      return 1;
+    }
+  }
+  hvd.Signal(SIGTERM);
+  hvd.Wait(10);
+  std::filesystem::remove(store);
+  const double p50 = Percentile(us, 0.5), p99 = Percentile(us, 0.99);
+  std::printf("rpc_requests=%d\nrpc_p50_us=%.1f\nrpc_p99_us=%.1f\n", n, p50, p99);
+  const auto half = DdsperfMedianUs(domain + 1, quick ? 2 : 5);
+  if (!half) {
+    std::fprintf(stderr, "hvbench rpc: no latency line from ddsperf\n");
+    return 1;
+  }
+  std::printf("ddsperf_half_round_trip_p50_us=%.1f\nddsperf_round_trip_p50_us=%.1f\n", *half,
+              2 * *half);
+  std::printf("rpc_vs_ddsperf=%.2f\n", p50 / (2 * *half));
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: hvbench capture|push|carve|explore [--quick]\n");
+    std::fprintf(stderr, "usage: hvbench capture|push|carve|explore|rpc [--quick]\n");
     return 2;
   }
   const std::string what = argv[1];
@@ -225,11 +297,12 @@ int main(int argc, char** argv) {
     if (what == "push") return Push(quick);
     if (what == "carve") return Carve(quick);
     if (what == "explore") return Explore(quick);
+    if (what == "rpc") return Rpc(quick);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hvbench: %s\n", e.what());
     return 1;
   }
-  std::fprintf(stderr, "hvbench: unknown benchmark \"%s\" (capture, push, carve, explore)\n",
+  std::fprintf(stderr, "hvbench: unknown benchmark \"%s\" (capture, push, carve, explore, rpc)\n",
                what.c_str());
   return 2;
 }
