@@ -93,7 +93,8 @@ struct Daemon::Impl {
   Entity domain, participant, model_topic, request_topic, reply_topic, progress_topic;
   Entity model_writer, request_reader, reply_writer, progress_writer;
 
-  std::mutex mutex;  // guards the fields below and the rig
+  std::mutex store_mutex;  // the store is used from the listener and the worker
+  std::mutex mutex;        // guards the fields below and the rig
   scene::Scene scene;
   std::unique_ptr<devices::EmulatedRig> rig;
   std::thread worker;
@@ -127,12 +128,14 @@ struct Daemon::Impl {
 
   // Stores and publishes a job's model; the reply carries the stored version.
   Result<model::Model> Keep(model::Model m) {
+    std::lock_guard<std::mutex> lock(store_mutex);
     auto stored = store->Put(std::move(m));
     if (stored.ok()) Publish(*stored.value);
     return stored;
   }
 
   void Answer(const hv_msg_Request& q);
+  void TakeRequests();
   void StartJob(const hv_msg_Request& q);
   void RunJob(hv_msg_RequestId id, hv_msg_Operation op, std::string argument);
 };
@@ -171,8 +174,15 @@ Daemon::Daemon(const DaemonOptions& o) : impl_(std::make_unique<Impl>()) {
       Entity(dds_create_writer(p, d.reply_topic.get(), replies, nullptr), "reply writer");
   d.progress_writer =
       Entity(dds_create_writer(p, d.progress_topic.get(), progress, nullptr), "progress writer");
+  // Requests are answered on Cyclone's receive thread (a data-available
+  // listener): no hand-over to another thread for the quick ones; device jobs
+  // go to the worker.
+  dds_listener_t* listener = dds_create_listener(&d);
+  dds_lset_data_available(listener,
+                          [](dds_entity_t, void* arg) { static_cast<Impl*>(arg)->TakeRequests(); });
   d.request_reader =
-      Entity(dds_create_reader(p, d.request_topic.get(), requests, nullptr), "request reader");
+      Entity(dds_create_reader(p, d.request_topic.get(), requests, listener), "request reader");
+  dds_delete_listener(listener);
   for (dds_qos_t* q : {latest, replies, requests, progress}) dds_delete_qos(q);
 
   // Serve again what was stored: the latest version of every scene.
@@ -210,7 +220,9 @@ void Daemon::Impl::Answer(const hv_msg_Request& q) {
           std::lock_guard<std::mutex> lock(mutex);
           name = scene.name;
         }
+        std::unique_lock<std::mutex> store_lock(store_mutex);
         auto m = store->Get(name, q.version);
+        store_lock.unlock();
         if (!m.ok()) {
           ReplyMsg r(q.id, hv_msg_REPLY_FAILED, m.error);
           Send(r);
@@ -228,7 +240,9 @@ void Daemon::Impl::Answer(const hv_msg_Request& q) {
         return;
       }
       case hv_msg_OP_MODEL_LIST: {
+        std::unique_lock<std::mutex> store_lock(store_mutex);
         auto list = store->List();
+        store_lock.unlock();
         ReplyMsg r(q.id, list.ok() ? hv_msg_REPLY_OK : hv_msg_REPLY_FAILED,
                    list.ok() ? "" : list.error);
         if (list.ok()) {
@@ -365,25 +379,24 @@ void Daemon::Impl::RunJob(hv_msg_RequestId id, hv_msg_Operation op, std::string 
   }
 }
 
+void Daemon::Impl::TakeRequests() {
+  for (;;) {
+    void* samples[1] = {nullptr};
+    dds_sample_info_t info[1];
+    const dds_return_t n = dds_take(request_reader.get(), samples, info, 1, 1);
+    if (n <= 0) return;
+    if (info[0].valid_data) Answer(*static_cast<const hv_msg_Request*>(samples[0]));
+    dds_return_loan(request_reader.get(), samples, n);
+  }
+}
+
 void Daemon::Run(const std::atomic<bool>& stop) {
   Impl& d = *impl_;
-  // Wake on a request, or every 100 ms to look at `stop`.
-  Entity waitset(dds_create_waitset(d.participant.get()), "dds_create_waitset");
-  const dds_entity_t ready = dds_create_readcondition(d.request_reader.get(), DDS_ANY_STATE);
-  Check(ready, "dds_create_readcondition");
-  Check(dds_waitset_attach(waitset.get(), ready, 0), "dds_waitset_attach");
-  while (!stop) {
-    dds_waitset_wait(waitset.get(), nullptr, 0, DDS_MSECS(100));
-    for (;;) {
-      void* samples[1] = {nullptr};
-      dds_sample_info_t info[1];
-      const dds_return_t n = dds_take(d.request_reader.get(), samples, info, 1, 1);
-      if (n <= 0) break;
-      if (info[0].valid_data) d.Answer(*static_cast<const hv_msg_Request*>(samples[0]));
-      dds_return_loan(d.request_reader.get(), samples, n);
-    }
-  }
+  d.TakeRequests();  // what came before the listener was attached
+  while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   spdlog::info("stopping{}", d.busy ? ": cancelling " + d.job : "");
+  // No more requests: the listener goes with the reader.
+  d.request_reader = Entity();
   d.cancel = true;
   if (d.worker.joinable()) d.worker.join();
 }
