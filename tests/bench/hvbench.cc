@@ -8,7 +8,9 @@
 //                              included (goal <= 2 s), and the robot time it stands for
 //   hvbench rpc [--quick]      request/reply round trip with a real hvd process, beside
 //                              ddsperf's ping-pong in the same run (goal: ratio <= 2)
-// Later stages add fanout and sim.
+//   hvbench fanout [--quick]   the delay until 8 subscriber processes all have a new
+//                              version of the explored desk model (goal: p99 < 10 ms)
+// A later stage adds sim.
 
 #include <algorithm>
 #include <csignal>
@@ -33,10 +35,13 @@
 #include "devices/range_sensor/range_sensor.h"
 #include "devices/rig/emulated_rig.h"
 #include "devices/scene/scene_json.h"
+#include "hv_model.h"
 #include "server/dds/entity.h"
+#include "server/dds/model_codec.h"
 #include "server/dds/rpc_client.h"
 #include "server/jobs/explore_job.h"
 #include "solver/carve/volume.h"
+#include "solver/model/model_json.h"
 #include "solver/observe/viewpoints.h"
 #include "tests/support/process.h"
 
@@ -283,11 +288,132 @@ int Rpc(bool quick) {
   return 0;
 }
 
+dds_qos_t* LatestModelQos() {
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  return q;
+}
+
+std::int64_t MonotonicNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+      .count();
+}
+
+// A subscriber process: prints "version receive_ns" for each model it takes
+// until it has seen `last`.
+[[noreturn]] void Subscriber(int domain, std::int64_t last, int out_fd) {
+  using hv::dds::Entity;
+  Entity participant(dds_create_participant(domain, nullptr, nullptr), "participant");
+  Entity topic(
+      dds_create_topic(participant.get(), &hv_msg_Model_desc, "rt/hv/model", nullptr, nullptr),
+      "topic");
+  dds_qos_t* q = LatestModelQos();
+  Entity reader(dds_create_reader(participant.get(), topic.get(), q, nullptr), "reader");
+  dds_delete_qos(q);
+  Entity ws(dds_create_waitset(participant.get()), "waitset");
+  dds_waitset_attach(ws.get(), dds_create_readcondition(reader.get(), DDS_ANY_STATE), 0);
+  FILE* out = fdopen(out_fd, "w");
+  const auto give_up = Clock::now() + std::chrono::seconds(60);
+  for (std::int64_t seen = 0; seen < last && Clock::now() < give_up;) {
+    dds_waitset_wait(ws.get(), nullptr, 0, DDS_MSECS(100));
+    void* s[1] = {nullptr};
+    dds_sample_info_t info[1];
+    while (dds_take(reader.get(), s, info, 1, 1) > 0) {
+      const std::int64_t now = MonotonicNs();
+      if (info[0].valid_data) {
+        seen = static_cast<const hv_msg_Model*>(s[0])->version;
+        std::fprintf(out, "%lld %lld\n", static_cast<long long>(seen), static_cast<long long>(now));
+      }
+      dds_return_loan(reader.get(), s, 1);
+    }
+  }
+  std::fclose(out);
+  _exit(0);
+}
+
+int Fanout(bool quick) {
+  setenv("CYCLONEDDS_URI", hv::dds::LoopbackConfigXml().c_str(), 1);
+  const int domain = 200 + (::getpid() + 7) % 30;
+  const int subscribers = 8, versions = quick ? 30 : 200;
+  // The subscribers first, before this process touches DDS.
+  std::vector<pid_t> pids;
+  std::vector<int> fds;
+  for (int i = 0; i < subscribers; ++i) {
+    int p[2];
+    if (pipe(p) != 0) return 1;
+    const pid_t pid = fork();
+    if (pid == 0) {
+      close(p[0]);
+      Subscriber(domain, versions, p[1]);
+    }
+    close(p[1]);
+    pids.push_back(pid);
+    fds.push_back(p[0]);
+  }
+  // What the daemon would publish: the explored desk.
+  const hv::scene::Scene scene = Desk();
+  hv::devices::EmulatedRig rig(scene);
+  const auto explored =
+      hv::jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, scene.name);
+  if (!explored.ok()) return 1;
+  hv::model::Model m = explored.value->model;
+  using hv::dds::Entity;
+  Entity participant(dds_create_participant(domain, nullptr, nullptr), "participant");
+  Entity topic(
+      dds_create_topic(participant.get(), &hv_msg_Model_desc, "rt/hv/model", nullptr, nullptr),
+      "topic");
+  dds_qos_t* q = LatestModelQos();
+  Entity writer(dds_create_writer(participant.get(), topic.get(), q, nullptr), "writer");
+  dds_delete_qos(q);
+  for (const auto give_up = Clock::now() + std::chrono::seconds(20);;) {
+    dds_publication_matched_status_t st;
+    dds_get_publication_matched_status(writer.get(), &st);
+    if (st.current_count >= static_cast<uint32_t>(subscribers)) break;
+    if (Clock::now() > give_up) {
+      std::fprintf(stderr, "hvbench fanout: only %u subscribers matched\n", st.current_count);
+      return 1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::vector<std::int64_t> written(versions + 1);
+  for (int v = 1; v <= versions; ++v) {
+    m.version = v;
+    hv::dds::IdlModel msg;
+    hv::dds::ToIdl(m, &msg);
+    written[v] = MonotonicNs();
+    hv::dds::Check(dds_write(writer.get(), msg.get()), "dds_write");
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  // Each version's delay: until the last subscriber had it.
+  std::vector<std::int64_t> last_seen(versions + 1, 0);
+  std::vector<int> got(versions + 1, 0);
+  for (std::size_t i = 0; i < fds.size(); ++i) {
+    FILE* in = fdopen(fds[i], "r");
+    long long v = 0, t = 0;
+    while (std::fscanf(in, "%lld %lld", &v, &t) == 2)
+      if (v >= 1 && v <= versions) last_seen[v] = std::max<std::int64_t>(last_seen[v], t), ++got[v];
+    std::fclose(in);
+    waitpid(pids[i], nullptr, 0);
+  }
+  std::vector<double> ms;
+  for (int v = 1; v <= versions; ++v)
+    if (got[v] == subscribers) ms.push_back(1e-6 * (last_seen[v] - written[v]));
+  if (ms.empty()) return 1;
+  std::printf("fanout_subscribers=%d\nfanout_versions=%d\nfanout_versions_seen_by_all=%zu\n",
+              subscribers, versions, ms.size());
+  std::printf("fanout_model_bytes_json=%zu\n", hv::model::ModelToJsonText(m, -1).size());
+  std::printf("fanout_p50_ms=%.3f\nfanout_p99_ms=%.3f\n", Percentile(ms, 0.5),
+              Percentile(ms, 0.99));
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: hvbench capture|push|carve|explore|rpc [--quick]\n");
+    std::fprintf(stderr, "usage: hvbench capture|push|carve|explore|rpc|fanout [--quick]\n");
     return 2;
   }
   const std::string what = argv[1];
@@ -298,11 +424,13 @@ int main(int argc, char** argv) {
     if (what == "carve") return Carve(quick);
     if (what == "explore") return Explore(quick);
     if (what == "rpc") return Rpc(quick);
+    if (what == "fanout") return Fanout(quick);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hvbench: %s\n", e.what());
     return 1;
   }
-  std::fprintf(stderr, "hvbench: unknown benchmark \"%s\" (capture, push, carve, explore, rpc)\n",
+  std::fprintf(stderr,
+               "hvbench: unknown benchmark \"%s\" (capture, push, carve, explore, rpc, fanout)\n",
                what.c_str());
   return 2;
 }
