@@ -82,6 +82,16 @@ TEST(HvdOnceTest, ExploreOfTheDefaultSceneSettlesEveryArc) {
   EXPECT_NE(r.err.find("[explore] 100% explore done"), std::string::npos) << r.err;
 }
 
+TEST(HvdOnceTest, ABadConfigFileIsExit2NamingTheFileAndTheField) {
+  const fs::path f =
+      fs::temp_directory_path() / ("hvd_cfg_" + std::to_string(::getpid()) + ".json");
+  std::ofstream(f) << R"({"domain": 900})";
+  const auto r = RunCommand({BinPath("hvd"), "--config", f.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, f.string() + ": /domain: must be an integer in [0, 232], got 900\n");
+  fs::remove(f);
+}
+
 TEST(HvdOnceTest, UnknownModeIsExit2) {
   EXPECT_EQ(RunCommand({BinPath("hvd"), "--once", "dance"}).exit_code, 2);
 }

@@ -25,6 +25,7 @@
 #include "server/service/daemon.h"
 #include "server/store/model_store.h"
 #include "solver/core/format_error.h"
+#include "solver/core/json_cursor.h"
 #include "solver/model/model_json.h"
 #include "solver/scan/pictures.h"
 
@@ -33,6 +34,32 @@ namespace {
 constexpr int kExitOk = 0;
 constexpr int kExitFailed = 1;
 constexpr int kExitInvalid = 2;
+
+// The configuration file (docs/api.md, config/hvd.json): the same settings
+// as the flags, which win when both are given.
+struct Config {
+  std::optional<int> domain;
+  std::optional<std::string> store, scene, log_level;
+};
+
+Config LoadConfig(const std::string& path, std::vector<std::string>* warnings) {
+  const nlohmann::json doc = hv::ParseJsonText(hv::ReadTextFile(path), path);
+  const hv::JsonCursor c(doc, path);
+  c.ExpectObject();
+  c.CollectUnknownKeys({"domain", "store", "scene", "log_level"}, warnings);
+  Config cfg;
+  if (auto d = c.OptionalMember("domain")) cfg.domain = static_cast<int>(d->IntegerInRange(0, 232));
+  if (auto v = c.OptionalMember("store")) cfg.store = v->String();
+  if (auto v = c.OptionalMember("scene")) cfg.scene = v->String();
+  if (auto v = c.OptionalMember("log_level")) {
+    const std::string level = v->String();
+    if (level != "trace" && level != "debug" && level != "info" && level != "warn" &&
+        level != "error")
+      v->Fail("must be one of trace, debug, info, warn, error, got \"" + level + "\"");
+    cfg.log_level = level;
+  }
+  return cfg;
+}
 
 std::atomic<bool> g_stop{false};
 extern "C" void OnSignal(int) { g_stop = true; }
@@ -65,6 +92,20 @@ int main(int argc, char** argv) {
     return kExitInvalid;
   }
 
+  if (!config.empty()) {
+    try {
+      std::vector<std::string> warnings;
+      const Config cfg = LoadConfig(config, &warnings);
+      for (const auto& w : warnings) std::cerr << "hvd: warning: " << w << "\n";
+      if (cfg.domain && app.count("--domain") == 0) domain = *cfg.domain;
+      if (cfg.store && app.count("--store") == 0) store = *cfg.store;
+      if (cfg.scene && app.count("--scene") == 0) scene_file = *cfg.scene;
+      if (cfg.log_level && app.count("--log-level") == 0) log_level = *cfg.log_level;
+    } catch (const hv::FormatError& e) {
+      std::cerr << e.what() << "\n";
+      return kExitInvalid;
+    }
+  }
   hv::scene::Scene scene;
   try {
     scene = scene_file.empty() ? hv::scene::DefaultScene() : hv::scene::LoadSceneFile(scene_file);
