@@ -69,12 +69,24 @@ TEST_F(DaemonTest, ExploreOverDdsThenListGetWatchAndAStopThatExitsZero) {
   ASSERT_EQ(get.exit_code, 0) << get.err;
   EXPECT_EQ(model::ParseModel(get.out, "get"), m);
 
+  // A push on request adds to what the exploration learned.
+  const model::Arc* before = m.SupportOf("o1");
+  ASSERT_NE(before, nullptr);
+  const auto push = Hvctl({"push", "o1", "--json"});
+  ASSERT_EQ(push.exit_code, 0) << push.err;
+  const model::Model pushed = model::ParseModel(push.out, "push");
+  EXPECT_EQ(pushed.version, 2);
+  EXPECT_EQ(pushed.SupportOf("o1")->pushes.size(), before->pushes.size() + 1);
+  const auto unknown = Hvctl({"push", "o9"});
+  EXPECT_EQ(unknown.exit_code, 1);
+  EXPECT_NE(unknown.err.find("no object \"o9\""), std::string::npos) << unknown.err;
+
   // A subscriber that joins now gets the latest version at once.
   const auto watch = RunCommand({"/usr/bin/timeout", "-s", "INT", "3", BinPath("hvctl"), "--domain",
                                  domain_, "model", "watch"},
                                 10);
   ASSERT_FALSE(watch.out.empty()) << watch.err;
-  EXPECT_EQ(model::ParseModel(watch.out.substr(0, watch.out.find('\n')), "watch"), m);
+  EXPECT_EQ(model::ParseModel(watch.out.substr(0, watch.out.find('\n')), "watch"), pushed);
 
   daemon_->Signal(SIGTERM);
   EXPECT_EQ(daemon_->Wait(10), 0) << daemon_->Stderr();

@@ -145,67 +145,61 @@ bool ExploreJobOptions::IsValid(std::string* why) const {
   return true;
 }
 
-Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
-                                 const ExploreJobOptions& o, const Progress& progress,
-                                 bool keep_frames,
-                                 const std::function<void(const model::Model&)>& on_model) {
-  using R = Result<ExploreOutput>;
-  std::string why;
-  if (!o.IsValid(&why)) return R::Fail("explore: options: " + why);
-  double reported = 0;  // progress never goes back, though the arcs to settle may grow
-  auto report = [&](double f, const std::string& stage) {
-    reported = std::max(reported, f);
-    if (progress) progress(reported, stage);
-  };
+struct Exploration::Impl {
+  Devices d;
+  ExploreJobOptions o;
   ExploreOutput out;
-  ExploreTimings& timing = out.timings;
-  std::optional<Stopwatch> scan_watch(std::in_place, &timing.scan_s);
-  auto scanned =
-      RunScan(d, scene_name, o.scan, [&](double f, const std::string& s) { report(0.25 * f, s); });
-  scan_watch.reset();
-  if (!scanned.ok()) return R::Fail("explore: " + scanned.error);
-  out.scan = std::move(*scanned.value);
-  model::Model& m = out.model;
-  m = out.scan.model;
-
   std::map<std::string, ArcState> state;
   std::map<std::string, Motion2> since_scan;  // each node's world motion since the scan
   std::vector<double> noise;                  // mark noise estimates from still frame pairs
   std::optional<CameraFrame> still;           // the last frame of the scene at rest
-  const bool paper = o.estimator == Estimator::kPaper;
+  bool paper = false;
+  bool keep_frames = false;
+  int total_pushes = 0;
+  double reported = 0;  // progress never goes back, though the arcs to settle may grow
+  Progress progress;
 
-  auto bodies_of = [&]() {
+  Impl(Devices devices, const ExploreJobOptions& options) : d(devices), o(options) {
+    paper = o.estimator == Estimator::kPaper;
+  }
+  void report(double f, const std::string& stage) {
+    reported = std::max(reported, f);
+    if (progress) progress(reported, stage);
+  }
+  std::vector<track::Body> bodies_of() const {
     std::vector<track::Body> bodies;
-    for (const auto& n : m.nodes) {
+    for (const auto& n : out.model.nodes) {
       if (n.kind != model::NodeKind::kObject || n.markers.empty()) continue;
       track::Body b{n.id, n.top_height, {}};
       for (const auto& mk : n.markers) b.marks.push_back(mk.head<2>());
       bodies.push_back(b);
     }
     return bodies;
-  };
-  auto sigma_mark = [&]() { return noise.empty() ? o.min_sigma_m : Median(noise); };
-  auto fit = [&](const motion::Points2& b, const motion::Points2& a) -> Result<motion::MotionFit> {
+  }
+  double sigma_mark() const { return noise.empty() ? o.min_sigma_m : Median(noise); }
+  Result<motion::MotionFit> fit(const motion::Points2& b, const motion::Points2& a) const {
     const double s = std::sqrt(2 * sigma_mark() * sigma_mark() + o.min_sigma_m * o.min_sigma_m);
     if (paper && b.size() >= 3) return motion::FitFormula1(b, a);
     if (paper) return motion::FitClosedForm(b, a);
     motion::RobustFitOptions ro;
     ro.sigma_m = s;
     return motion::FitRobust(b, a, ro);
-  };
-
-  int total_pushes = 0;
-  for (;;) {
-    // The next arc to push: carriers first, an unsettled one with budget left.
-    std::string target;
-    for (const auto& id : SupportOrder(m)) {
+  }
+  std::string NextTarget() {
+    // Carriers first, an unsettled arc with budget left.
+    for (const auto& id : SupportOrder(out.model)) {
       ArcState& st = state[id];
       if (st.verdict.settled || st.given_up || st.pushes >= o.push_budget_per_object) continue;
       if (st.verdict.constraint.type == ConstraintType::kBounded && st.pushes >= 3) continue;
-      target = id;
-      break;
+      return id;
     }
-    if (target.empty()) break;
+    return "";
+  }
+  /// One push on `target`; what it showed goes into the model and the arc's
+  /// state (a failure into the state's `failure`).
+  void PushOnce(const std::string& target, const std::optional<ManualPush>& manual) {
+    model::Model& m = out.model;
+    ExploreTimings& timing = out.timings;
     ArcState& st = state[target];
     model::Arc* arc = SupportArc(&m, target);
     if (const model::Node* n = m.FindNode(target); n && n->markers.size() < 2) {
@@ -213,7 +207,7 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
       st.given_up = true;
       st.failure = "saw " + std::to_string(n->markers.size()) +
                    " marks on its top (needs 2): a push on it could not be observed";
-      continue;
+      return;
     }
     const std::string parent = arc->parent;
     const Motion2 parent_since = since_scan[parent];
@@ -233,13 +227,29 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
     } else if (!intent.avoid.empty()) {
       intent.kind = learn::PushIntent::Kind::kNewDirection;
     }
+    if (manual && manual->travel_m) intent.travel_m = *manual->travel_m;
+    if (manual && manual->direction && !manual->start) {
+      intent.kind = learn::PushIntent::Kind::kThroughCentroid;
+      intent.direction = manual->direction->normalized();
+    }
     std::optional<Stopwatch> plan_watch(std::in_place, &timing.plan_s);
     auto plan = learn::PlanPush(m, target, intent, o.planner);
     plan_watch.reset();
+    if (manual && manual->start) {
+      // As asked: from this point, along the direction or towards the centroid.
+      learn::PushPlan p;
+      p.start = *manual->start;
+      const model::Node* n = m.FindNode(target);
+      const Eigen::Vector2d towards = n->centroid.head<2>() - p.start.head<2>();
+      p.direction = manual->direction ? manual->direction->normalized() : towards.normalized();
+      p.travel_m = intent.travel_m;
+      p.contact = n->centroid.head<2>();
+      plan = Result<learn::PushPlan>::Ok(p);
+    }
     if (!plan.ok()) {
       st.given_up = true;
       st.failure = plan.error;
-      continue;
+      return;
     }
     ++st.pushes;
     ++total_pushes;
@@ -263,7 +273,7 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
     grab(0.0);
     if (!camera_error.empty()) {
       st.failure = "camera: " + camera_error;
-      continue;
+      return;
     }
     if (!still) grab(0.0);  // a second still frame measures the mark noise before the first push
     const CameraFrame& first_still = still ? *still : frames.front();
@@ -285,13 +295,13 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
     if (!pushed.ok()) {
       st.failure = "push failed: " + pushed.error;
       still.reset();
-      continue;
+      return;
     }
     grab(pushed.value->duration_s);
     if (!camera_error.empty()) {
       st.failure = "camera: " + camera_error;
       still.reset();
-      continue;
+      return;
     }
     still = frames.back();
 
@@ -509,38 +519,111 @@ Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
     }
     if (keep_frames) log.frames = std::move(frames);
     out.pushes.push_back(std::move(log));
-    if (on_model) on_model(m);
   }
-
-  // What is not settled stays unknown, with the reason.
-  bool all = true;
-  for (auto& a : m.arcs) {
-    if (a.kind != model::ArcKind::kSupport) continue;
-    const ArcState& st = state[a.child];
-    if (st.verdict.settled) continue;
-    if (st.verdict.constraint.type == ConstraintType::kBounded) {
-      a.constraint.reason = "bounded: limits are the offsets seen so far, not every side reached";
-      continue;  // the class is known; only its extent is partly seen
+  model::Model Settled() const {
+    model::Model m = out.model;
+    std::map<std::string, ArcState> state_copy = state;
+    // What is not settled stays unknown, with the reason.
+    bool all = true;
+    for (auto& a : m.arcs) {
+      if (a.kind != model::ArcKind::kSupport) continue;
+      const ArcState& st = state_copy[a.child];
+      if (st.verdict.settled) continue;
+      if (st.verdict.constraint.type == ConstraintType::kBounded) {
+        a.constraint.reason = "bounded: limits are the offsets seen so far, not every side reached";
+        continue;  // the class is known; only its extent is partly seen
+      }
+      all = false;
+      std::string r =
+          st.failure.empty() ? st.verdict.constraint.reason.value_or("not pushed") : st.failure;
+      if (st.pushes >= o.push_budget_per_object)
+        r = "push budget spent (" + std::to_string(st.pushes) + " pushes): " + r;
+      a.constraint = model::Constraint{};
+      a.constraint.type = ConstraintType::kUnknown;
+      a.constraint.reason = r;
     }
-    all = false;
-    std::string r =
-        st.failure.empty() ? st.verdict.constraint.reason.value_or("not pushed") : st.failure;
-    if (st.pushes >= o.push_budget_per_object)
-      r = "push budget spent (" + std::to_string(st.pushes) + " pushes): " + r;
-    a.constraint = model::Constraint{};
-    a.constraint.type = ConstraintType::kUnknown;
-    a.constraint.reason = r;
+    m.complete = all;
+    return m;
   }
-  m.complete = all;
-  out.mark_sigma_m = sigma_mark();
+};
+
+Exploration::Exploration(Devices devices, scan::ScanOutput scan, const ExploreJobOptions& options)
+    : impl_(std::make_unique<Impl>(devices, options)) {
+  impl_->out.scan = std::move(scan);
+  impl_->out.model = impl_->out.scan.model;
+}
+
+Exploration::~Exploration() = default;
+
+std::string Exploration::Next() { return impl_->NextTarget(); }
+
+Result<model::Model> Exploration::Push(const std::string& object,
+                                       const std::optional<ManualPush>& manual,
+                                       const Progress& progress) {
+  using R = Result<model::Model>;
+  Impl& x = *impl_;
+  const model::Node* n = x.out.model.FindNode(object);
+  if (!n || n->kind != model::NodeKind::kObject) {
+    std::string ids;
+    for (const auto& node : x.out.model.nodes)
+      if (node.kind == model::NodeKind::kObject) ids += (ids.empty() ? "" : ", ") + node.id;
+    return R::Fail("push: no object \"" + object + "\" in the model (objects: " + ids + ")");
+  }
+  if (manual && manual->direction &&
+      !(manual->direction->allFinite() && manual->direction->norm() > 1e-9))
+    return R::Fail("push: the direction must be finite and not zero");
+  if (manual && manual->start && !manual->start->allFinite())
+    return R::Fail("push: the point must be finite");
+  x.progress = progress;
+  const std::size_t before = x.out.pushes.size();
+  x.state[object].given_up = false;
+  x.PushOnce(object, manual);
+  if (x.out.pushes.size() == before) {
+    const std::string why = x.state[object].failure;
+    return R::Fail("push: " + (why.empty() ? std::string("no push was made") : why));
+  }
+  return R::Ok(x.Settled());
+}
+
+model::Model Exploration::Model() const { return impl_->Settled(); }
+const ExploreOutput& Exploration::output() const { return impl_->out; }
+
+Result<ExploreOutput> RunExplore(Devices d, const std::string& scene_name,
+                                 const ExploreJobOptions& o, const Progress& progress,
+                                 bool keep_frames,
+                                 const std::function<void(const model::Model&)>& on_model) {
+  using R = Result<ExploreOutput>;
+  std::string why;
+  if (!o.IsValid(&why)) return R::Fail("explore: options: " + why);
+  double scan_s = 0;
+  std::optional<Stopwatch> scan_watch(std::in_place, &scan_s);
+  auto scanned = RunScan(d, scene_name, o.scan, [&](double f, const std::string& s) {
+    if (progress) progress(0.25 * f, s);
+  });
+  scan_watch.reset();
+  if (!scanned.ok()) return R::Fail("explore: " + scanned.error);
+  Exploration e(d, std::move(*scanned.value), o);
+  Exploration::Impl& x = *e.impl_;
+  x.out.timings.scan_s = scan_s;
+  x.keep_frames = keep_frames;
+  x.progress = progress;
+  x.reported = 0.25;
+  for (std::string target = x.NextTarget(); !target.empty(); target = x.NextTarget()) {
+    const std::size_t before = x.out.pushes.size();
+    x.PushOnce(target, std::nullopt);
+    if (on_model && x.out.pushes.size() > before) on_model(x.out.model);
+  }
+  x.out.model = x.Settled();
+  x.out.mark_sigma_m = x.sigma_mark();
   try {
-    model::ValidateModel(m, "explore");
-  } catch (const FormatError& e) {
-    return R::Fail(std::string("explore: internal error, the model breaks a rule: ") + e.what());
+    model::ValidateModel(x.out.model, "explore");
+  } catch (const FormatError& ex) {
+    return R::Fail(std::string("explore: internal error, the model breaks a rule: ") + ex.what());
   }
-  report(1.0, std::string("explore done: ") + std::to_string(total_pushes) + " pushes, " +
-                  (all ? "every support arc settled" : "some arcs still unknown"));
-  return R::Ok(std::move(out));
+  x.report(1.0,
+           std::string("explore done: ") + std::to_string(x.total_pushes) + " pushes, " +
+               (x.out.model.complete ? "every support arc settled" : "some arcs still unknown"));
+  return R::Ok(std::move(x.out));
 }
 
 std::vector<std::string> WritePushPictures(const ExploreOutput& out, const std::string& dir) {

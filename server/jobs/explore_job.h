@@ -9,6 +9,8 @@
 // The same code serves `hvd --once explore` and the daemon.
 
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -66,6 +68,44 @@ struct ExploreOutput {
   std::vector<PushLog> pushes;
   double mark_sigma_m = 0.0;  ///< measured noise of one mark coordinate
   ExploreTimings timings;
+};
+
+/// A push as a person asks for it (hvctl push): any of these given replaces
+/// what the planner would choose.
+struct ManualPush {
+  std::optional<Eigen::Vector3d> start;      ///< finger start, outside every object
+  std::optional<Eigen::Vector2d> direction;  ///< horizontal
+  std::optional<double> travel_m;            ///< finger travel after contact
+};
+
+/// An exploration in progress: the model and what every push taught so far.
+/// RunExplore drives one to its end; the daemon keeps one per scene, so that
+/// single pushes on request add to what was learned.
+class Exploration {
+ public:
+  Exploration(Devices devices, scan::ScanOutput scan, const ExploreJobOptions& options = {});
+  ~Exploration();
+  Exploration(const Exploration&) = delete;
+  Exploration& operator=(const Exploration&) = delete;
+
+  /// The object whose support arc the planner would push next; empty when
+  /// every arc is settled or out of budget.
+  std::string Next();
+  /// One push on `object` (planned, or as `manual` says) and all it showed.
+  /// Fails with the reason: an unknown object, no possible push, a device.
+  Result<model::Model> Push(const std::string& object, const std::optional<ManualPush>& manual,
+                            const Progress& progress = nullptr);
+  /// The model now: unsettled arcs unknown with their reasons, `complete` set.
+  model::Model Model() const;
+  const ExploreOutput& output() const;
+
+  struct Impl;
+
+ private:
+  friend Result<ExploreOutput> RunExplore(Devices, const std::string&, const ExploreJobOptions&,
+                                          const Progress&, bool,
+                                          const std::function<void(const model::Model&)>&);
+  std::unique_ptr<Impl> impl_;
 };
 
 /// One picture per push (DIR/push-NN-OBJECT.png; needs the frames kept).

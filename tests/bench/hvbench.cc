@@ -39,6 +39,7 @@
 #include "server/dds/entity.h"
 #include "server/dds/model_codec.h"
 #include "server/dds/rpc_client.h"
+#include "server/dds/service_topics.h"
 #include "server/jobs/explore_job.h"
 #include "solver/carve/volume.h"
 #include "solver/model/model_json.h"
@@ -286,14 +287,6 @@ int Rpc(bool quick) {
               2 * *half);
   std::printf("rpc_vs_ddsperf=%.2f\n", p50 / (2 * *half));
   return 0;
-}
-
-dds_qos_t* LatestModelQos() {
-  dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
-  return q;
 }
 
 std::int64_t MonotonicNs() {
