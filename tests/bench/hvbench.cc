@@ -299,12 +299,8 @@ std::int64_t MonotonicNs() {
 [[noreturn]] void Subscriber(int domain, std::int64_t last, int out_fd) {
   using hv::dds::Entity;
   Entity participant(dds_create_participant(domain, nullptr, nullptr), "participant");
-  Entity topic(
-      dds_create_topic(participant.get(), &hv_msg_Model_desc, "rt/hv/model", nullptr, nullptr),
-      "topic");
-  dds_qos_t* q = LatestModelQos();
-  Entity reader(dds_create_reader(participant.get(), topic.get(), q, nullptr), "reader");
-  dds_delete_qos(q);
+  Entity topic = hv::dds::CreateTopic(participant.get(), hv::dds::Channel::kModel);
+  Entity reader = hv::dds::CreateReader(participant.get(), topic, hv::dds::Channel::kModel);
   Entity ws(dds_create_waitset(participant.get()), "waitset");
   dds_waitset_attach(ws.get(), dds_create_readcondition(reader.get(), DDS_ANY_STATE), 0);
   FILE* out = fdopen(out_fd, "w");
@@ -354,12 +350,8 @@ int Fanout(bool quick) {
   hv::model::Model m = explored.value->model;
   using hv::dds::Entity;
   Entity participant(dds_create_participant(domain, nullptr, nullptr), "participant");
-  Entity topic(
-      dds_create_topic(participant.get(), &hv_msg_Model_desc, "rt/hv/model", nullptr, nullptr),
-      "topic");
-  dds_qos_t* q = LatestModelQos();
-  Entity writer(dds_create_writer(participant.get(), topic.get(), q, nullptr), "writer");
-  dds_delete_qos(q);
+  Entity topic = hv::dds::CreateTopic(participant.get(), hv::dds::Channel::kModel);
+  Entity writer = hv::dds::CreateWriter(participant.get(), topic, hv::dds::Channel::kModel);
   for (const auto give_up = Clock::now() + std::chrono::seconds(20);;) {
     dds_publication_matched_status_t st;
     dds_get_publication_matched_status(writer.get(), &st);
