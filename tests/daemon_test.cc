@@ -1,6 +1,8 @@
 // The daemon end to end: the real hvd and hvctl processes on a private
 // domain over loopback (CYCLONEDDS_URI), a store in a temporary folder.
 // Every started process is killed when the test ends, pass or fail.
+#include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +13,7 @@
 #include <unistd.h>
 
 #include "server/dds/entity.h"
+#include "server/dds/rpc_client.h"
 #include "solver/model/model_json.h"
 #include "tests/support/process.h"
 
@@ -119,6 +122,45 @@ TEST_F(DaemonTest, ARestartWithTheSameStoreServesTheSameVersions) {
   EXPECT_EQ(Hvctl({"model", "list"}).out, "default version 2 incomplete (2 stored)\n");
   const auto after = Hvctl({"model", "get", "default", "--version", "2"});
   EXPECT_EQ(after.out, before.out);
+}
+
+TEST_F(DaemonTest, AMalformedRequestFromTheWireGetsAnInvalidReply) {
+  StartDaemon();
+  // What a client that skips hvctl's checks could send.
+  dds::RpcClient client(std::stoi(domain_));
+  dds::Call push;
+  push.op = dds::Op::kPush;
+  push.object = "o1";
+  push.direction = Eigen::Vector2d(std::nan(""), 1.0);
+  const auto a = client.Send(push, std::chrono::seconds(20));
+  EXPECT_EQ(a.code, dds::Code::kInvalid);
+  EXPECT_EQ(a.message, "direction: must be finite and not zero");
+  dds::Call nameless;
+  nameless.op = dds::Op::kPush;
+  EXPECT_EQ(client.Send(nameless, std::chrono::seconds(20)).code, dds::Code::kInvalid);
+  dds::Call status;
+  EXPECT_EQ(client.Send(status, std::chrono::seconds(20)).code, dds::Code::kOk);
+}
+
+TEST_F(DaemonTest, ASecondJobIsRefusedAndSigtermCancelsTheRunningOne) {
+  StartDaemon();
+  ChildProcess explore({BinPath("hvctl"), "--domain", domain_, "--timeout", "20", "explore"});
+  // Wait until the daemon says it is busy.
+  bool busy = false;
+  for (int i = 0; i < 200 && !busy; ++i) {
+    busy = Hvctl({"status"}).out.find("busy: explore") != std::string::npos;
+    if (!busy) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(busy) << "the explore never started";
+  const auto scan = Hvctl({"scan"});
+  EXPECT_EQ(scan.exit_code, 1);
+  EXPECT_NE(scan.err.find("busy: scan refused: a job is running (explore"), std::string::npos)
+      << scan.err;
+  // Stopping the daemon cancels the job; its client hears so and does not hang.
+  daemon_->Signal(SIGTERM);
+  EXPECT_EQ(daemon_->Wait(20), 0) << daemon_->Stderr();
+  EXPECT_EQ(explore.Wait(20), 1) << explore.Stderr();
+  EXPECT_NE(explore.Stderr().find("cancelled"), std::string::npos) << explore.Stderr();
 }
 
 TEST(DaemonAbsentTest, NoDaemonIsExit3) {
