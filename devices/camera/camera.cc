@@ -65,6 +65,12 @@ DeviceResult<CameraFrame> EmulatedCamera::Capture(double t_s) {
   return {Render(world_(), finger_ ? finger_() : std::nullopt, t_s), ""};
 }
 
+struct EmulatedCamera::StaticLayer {
+  Eigen::Vector2d floor_size;
+  cv::Mat fine;    // background and table, supersampled
+  cv::Mat coarse;  // the same averaged down
+};
+
 CameraFrame EmulatedCamera::Render(const world::Snapshot& world,
                                    const std::optional<Eigen::Vector3d>& finger, double t_s) {
   const std::uint64_t frame = frames_++;
@@ -73,19 +79,42 @@ CameraFrame EmulatedCamera::Render(const world::Snapshot& world,
   out.world_T_camera = world_T_camera_;
   out.t_s = t_s;
   const int w = intrinsics_.width, h = intrinsics_.height;
-  cv::Mat fine(h * kSupersample, w * kSupersample, CV_8UC1, cv::Scalar(kBackgroundDn));
   auto project = [&](const Eigen::Vector3d& p) { return out.Project(p); };
-  auto fill = [&](const std::vector<Eigen::Vector3d>& poly, int dn) {
+  auto fixed = [&](const std::vector<Eigen::Vector3d>& poly) {
     std::vector<cv::Point> pts;
     for (const auto& p : poly) pts.push_back(ToFixed(project(p)));
-    cv::fillConvexPoly(fine, pts, cv::Scalar(dn), cv::LINE_8, kShift);
+    return pts;
   };
 
-  // The table.
-  const double fx = world.floor_size.x() / 2, fy = world.floor_size.y() / 2;
-  fill({{fx, fy, 0}, {-fx, fy, 0}, {-fx, -fy, 0}, {fx, -fy, 0}}, kTableDn);
+  // The table, once.
+  if (!static_ || static_->floor_size != world.floor_size) {
+    static_ = std::make_shared<StaticLayer>();
+    static_->floor_size = world.floor_size;
+    static_->fine = cv::Mat(h * kSupersample, w * kSupersample, CV_8UC1, cv::Scalar(kBackgroundDn));
+    const double fx = world.floor_size.x() / 2, fy = world.floor_size.y() / 2;
+    cv::fillConvexPoly(static_->fine,
+                       fixed({{fx, fy, 0}, {-fx, fy, 0}, {-fx, -fy, 0}, {fx, -fy, 0}}),
+                       cv::Scalar(kTableDn), cv::LINE_8, kShift);
+    cv::resize(static_->fine, static_->coarse, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  }
 
-  // Objects from the lowest top up, so that what is higher covers what is lower.
+  // What moves, as fixed-point polygons in painter's order (objects from the
+  // lowest top up, so that what is higher covers what is lower; the finger last).
+  struct Paint {
+    std::vector<cv::Point> pts;
+    int dn;
+  };
+  std::vector<Paint> paints;
+  std::vector<cv::Rect> boxes;  // coarse pixels each object (or the finger) may touch
+  auto box_of = [&](const std::vector<cv::Point>& pts) {
+    cv::Rect r = cv::boundingRect(pts);  // fixed point, fine grid
+    const int unit = kSupersample * static_cast<int>(kSubPixel);
+    const int x0 = static_cast<int>(std::floor(static_cast<double>(r.x) / unit)) - 1;
+    const int y0 = static_cast<int>(std::floor(static_cast<double>(r.y) / unit)) - 1;
+    const int x1 = static_cast<int>(std::ceil(static_cast<double>(r.x + r.width) / unit)) + 2;
+    const int y1 = static_cast<int>(std::ceil(static_cast<double>(r.y + r.height) / unit)) + 2;
+    return cv::Rect(cv::Point(x0, y0), cv::Point(x1, y1)) & cv::Rect(0, 0, w, h);
+  };
   std::vector<std::size_t> order(world.solids.size());
   std::iota(order.begin(), order.end(), 0);
   auto top_of = [&](std::size_t i) {
@@ -104,11 +133,12 @@ CameraFrame EmulatedCamera::Render(const world::Snapshot& world,
         hull_in.push_back(ToFixed(project(s.world_T_body * Eigen::Vector3d(q.x(), q.y(), z))));
     }
     cv::convexHull(hull_in, hull);
-    cv::fillConvexPoly(fine, hull, cv::Scalar(SideDn(i)), cv::LINE_8, kShift);
+    paints.push_back({hull, SideDn(i)});
+    boxes.push_back(box_of(hull));
     std::vector<Eigen::Vector3d> top;
     for (const auto& q : outline)
       top.push_back(s.world_T_body * Eigen::Vector3d(q.x(), q.y(), height));
-    fill(top, TopDn(i));
+    paints.push_back({fixed(top), TopDn(i)});
     for (std::size_t k = 0; k < s.top_marks.size(); ++k) {
       if (Occluded(seed_, i, k, faults_.occluded_mark_fraction)) continue;
       // A 5 mm disk on the top, drawn as its perspective image.
@@ -120,7 +150,7 @@ CameraFrame EmulatedCamera::Render(const world::Snapshot& world,
             0.5 * scene::kMarkDiameterM * Eigen::Vector2d(std::cos(ang), std::sin(ang));
         disk.push_back(s.world_T_body * Eigen::Vector3d(q.x(), q.y(), height));
       }
-      fill(disk, kMarkDn);
+      paints.push_back({fixed(disk), kMarkDn});
     }
   }
   if (finger) {
@@ -131,12 +161,44 @@ CameraFrame EmulatedCamera::Render(const world::Snapshot& world,
       disk.push_back(*finger + physics::TabletopPhysics::kFingerRadiusM *
                                    Eigen::Vector3d(std::cos(ang), std::sin(ang), 0));
     }
-    fill(disk, kFingerDn);
+    paints.push_back({fixed(disk), kFingerDn});
+    boxes.push_back(box_of(paints.back().pts));
+  }
+  // Overlapping boxes become one, so that each region is drawn whole.
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (std::size_t i = 0; i < boxes.size() && !merged; ++i) {
+      for (std::size_t j = i + 1; j < boxes.size() && !merged; ++j) {
+        if ((boxes[i] & boxes[j]).area() > 0) {
+          boxes[i] = boxes[i] | boxes[j];
+          boxes.erase(boxes.begin() + j);
+          merged = true;
+        }
+      }
+    }
+  }
+  // Each region: the table's fine pixels, everything drawn over them, and
+  // averaged down into place (whole 4 x 4 blocks: the same as the full image).
+  cv::Mat coarse = static_->coarse.clone();
+  const int unit = kSupersample * static_cast<int>(kSubPixel);
+  for (const cv::Rect& r : boxes) {
+    if (r.area() <= 0) continue;
+    const cv::Rect fr(r.x * kSupersample, r.y * kSupersample, r.width * kSupersample,
+                      r.height * kSupersample);
+    cv::Mat fine = static_->fine(fr).clone();
+    const cv::Point offset(r.x * unit, r.y * unit);
+    for (const Paint& p : paints) {
+      std::vector<cv::Point> pts = p.pts;
+      for (auto& q : pts) q -= offset;
+      cv::fillConvexPoly(fine, pts, cv::Scalar(p.dn), cv::LINE_8, kShift);
+    }
+    cv::Mat down;
+    cv::resize(fine, down, r.size(), 0, 0, cv::INTER_AREA);
+    down.copyTo(coarse(r));
   }
 
   cv::Mat f;
-  cv::resize(fine, f, cv::Size(w, h), 0, 0, cv::INTER_AREA);
-  f.convertTo(f, CV_32F);
+  coarse.convertTo(f, CV_32F);
   cv::Mat img;
   if (settings_.blur_px > 0) cv::GaussianBlur(f, f, cv::Size(0, 0), settings_.blur_px);
   if (settings_.noise_dn > 0) {

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -69,6 +70,11 @@ class EmulatedCamera final : public Camera {
   std::int64_t seed_;
   std::uint64_t frames_ = 0;
   CameraFaults faults_;
+  // The table and background never change: rendered once, fine and averaged
+  // down, so each frame draws only around the objects (opaque to keep OpenCV
+  // out of this header).
+  struct StaticLayer;
+  std::shared_ptr<StaticLayer> static_;
 };
 
 }  // namespace hv::devices
