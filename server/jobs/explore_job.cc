@@ -107,6 +107,40 @@ std::optional<double> EndSpeedRatio(const devices::PushRecord& r,
   return std::nullopt;
 }
 
+// Whether `id` stayed still, by two top range images: a flat top that
+// slides keeps its depth, so what tells is its outline, where the top meets
+// what is around it. Around its footprint (5 mm out), away from what stands
+// on it, at most 3 returns may change by more than 2 mm (noise is 0.3 mm);
+// and at least 20 returns must be there to judge.
+bool StayedStill(const RangeImage& before, const RangeImage& after, const model::Model& m,
+                 const std::string& id) {
+  const model::Node* n = m.FindNode(id);
+  if (!n || n->footprint.size() < 3 || before.depth_m.size() != after.depth_m.size()) return false;
+  std::vector<const Polygon2*> children;
+  for (const auto& a : m.arcs)
+    if (a.kind == model::ArcKind::kSupport && a.parent == id)
+      if (const model::Node* c = m.FindNode(a.child)) children.push_back(&c->footprint);
+  int seen = 0, changed = 0;
+  const int w = before.intrinsics.width, h = before.intrinsics.height;
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      if (!before.HasReturn(u, v)) continue;
+      const Eigen::Vector2d p = before.WorldPoint(u, v).head<2>();
+      if (!PolygonContains(n->footprint, p) &&
+          decompose::ConvexDistance(n->footprint, Polygon2{p}) > 0.005)
+        continue;
+      bool near_child = false;
+      for (const Polygon2* c : children)
+        near_child = near_child || PolygonContains(*c, p) ||
+                     decompose::ConvexDistance(*c, Polygon2{p}) < 0.008;
+      if (near_child) continue;
+      ++seen;
+      changed += !after.HasReturn(u, v) || std::abs(after.At(u, v) - before.At(u, v)) > 0.002f;
+    }
+  }
+  return seen >= 20 && changed <= 3;
+}
+
 // Adds the wall time of its scope to `*into`.
 class Stopwatch {
  public:
@@ -257,6 +291,18 @@ struct Exploration::Impl {
            "push " + std::to_string(total_pushes) + ": " + target +
                Fmt(" along (%.2f, %.2f)", plan.value->direction.x(), plan.value->direction.y()));
 
+    // A parent without marks: the top range image before and after the push
+    // shows whether it stayed still (then the child's motion is relative to
+    // a still parent).
+    std::optional<RangeImage> parent_before;
+    const model::Node* parent_node = m.FindNode(parent);
+    const bool parent_unmarked =
+        parent != model::kFloorId && parent_node && parent_node->markers.size() < 2;
+    const Eigen::Isometry3d top_view = LookAt({0, 0, o.scan.top_view_height_m}, {0, 0, 0});
+    if (parent_unmarked && d.manipulator.MoveSensorTo(top_view).ok()) {
+      if (auto img = d.range_sensor.Capture(top_view); img.ok()) parent_before = *img.value;
+    }
+
     // Push while the camera films.
     const auto bodies = bodies_of();
     std::vector<CameraFrame> frames;
@@ -358,6 +404,13 @@ struct Exploration::Impl {
         if (f.ok()) s.motion = f.value->motion;
       }
       seen[bt.id] = s;
+    }
+    if (parent_before && !seen.count(parent)) {
+      if (auto after = d.range_sensor.Capture(top_view); after.ok()) {
+        if (StayedStill(*parent_before, *after.value, m, parent)) {
+          seen[parent].motion = Motion2{};
+        }
+      }
     }
     // Which part the finger pushed (after a split, the one nearest the contact).
     std::vector<std::string> evidence_for = {target};
