@@ -12,8 +12,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "hv_service.h"
 #include "server/dds/entity.h"
 #include "server/dds/rpc_client.h"
+#include "server/dds/service_topics.h"
 #include "solver/model/model_json.h"
 #include "tests/support/process.h"
 
@@ -161,6 +163,60 @@ TEST_F(DaemonTest, ASecondJobIsRefusedAndSigtermCancelsTheRunningOne) {
   EXPECT_EQ(daemon_->Wait(20), 0) << daemon_->Stderr();
   EXPECT_EQ(explore.Wait(20), 1) << explore.Stderr();
   EXPECT_NE(explore.Stderr().find("cancelled"), std::string::npos) << explore.Stderr();
+}
+
+TEST_F(DaemonTest, RawDataAndDeviceStatusArePublishedForWhoeverWantsThem) {
+  StartDaemon();
+  dds::Entity participant(dds_create_participant(std::stoi(domain_), nullptr, nullptr),
+                          "participant");
+  const dds_entity_t p = participant.get();
+  dds::Entity image_topic = dds::CreateTopic(p, dds::Channel::kRangeImage);
+  dds::Entity frame_topic = dds::CreateTopic(p, dds::Channel::kCameraFrame);
+  dds::Entity status_topic = dds::CreateTopic(p, dds::Channel::kDeviceStatus);
+  dds::Entity images = dds::CreateReader(p, image_topic, dds::Channel::kRangeImage);
+  dds::Entity frames = dds::CreateReader(p, frame_topic, dds::Channel::kCameraFrame);
+  dds::Entity status = dds::CreateReader(p, status_topic, dds::Channel::kDeviceStatus);
+  // The daemon's writers must know these readers before the scan writes.
+  for (int i = 0; i < 500; ++i) {
+    dds_subscription_matched_status_t a, b;
+    dds_get_subscription_matched_status(images.get(), &a);
+    dds_get_subscription_matched_status(frames.get(), &b);
+    if (a.current_count > 0 && b.current_count > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(Hvctl({"scan"}).exit_code, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  auto take_one = [](dds_entity_t reader, auto check) {
+    void* s[1] = {nullptr};
+    dds_sample_info_t info[1];
+    int n = 0;
+    while (dds_take(reader, s, info, 1, 1) > 0) {
+      if (info[0].valid_data) check(s[0]), ++n;
+      dds_return_loan(reader, s, 1);
+    }
+    return n;
+  };
+  EXPECT_GE(take_one(images.get(),
+                     [](void* v) {
+                       const auto* m = static_cast<const hv_msg_RangeImage*>(v);
+                       EXPECT_EQ(m->depth_m._length,
+                                 static_cast<uint32_t>(m->intrinsics.width) *
+                                     static_cast<uint32_t>(m->intrinsics.height));
+                       EXPECT_GT(m->intrinsics.fx, 0);
+                     }),
+            1);
+  EXPECT_GE(take_one(frames.get(),
+                     [](void* v) {
+                       const auto* m = static_cast<const hv_msg_CameraFrame*>(v);
+                       EXPECT_EQ(m->grey._length, 1280u * 960u);
+                     }),
+            1);
+  int range_ok = 0;
+  take_one(status.get(), [&](void* v) {
+    const auto* m = static_cast<const hv_msg_DeviceStatus*>(v);
+    if (std::string(m->device) == "range_sensor" && m->ok && m->calls >= 5) ++range_ok;
+  });
+  EXPECT_EQ(range_ok, 1) << "the range sensor's status after five views";
 }
 
 TEST(DaemonAbsentTest, NoDaemonIsExit3) {

@@ -10,6 +10,7 @@ struct ChannelInfo {
   const char* name;
   bool transient;
   int depth;
+  bool best_effort = false;
 };
 
 ChannelInfo Info(Channel c) {
@@ -22,6 +23,12 @@ ChannelInfo Info(Channel c) {
       return {&hv_msg_Reply_desc, "rr/hv/commandReply", true, 64};
     case Channel::kProgress:
       return {&hv_msg_Progress_desc, "rt/hv/progress", false, 16};
+    case Channel::kRangeImage:
+      return {&hv_msg_RangeImage_desc, "rt/hv/range_image", false, 1, true};
+    case Channel::kCameraFrame:
+      return {&hv_msg_CameraFrame_desc, "rt/hv/camera_frame", false, 1, true};
+    case Channel::kDeviceStatus:
+      return {&hv_msg_DeviceStatus_desc, "rt/hv/device_status", true, 1};
   }
   return {&hv_msg_Model_desc, "rt/hv/model", true, 1};
 }
@@ -37,7 +44,8 @@ Entity CreateTopic(dds_entity_t participant, Channel channel) {
 dds_qos_t* CreateQos(Channel channel) {
   const ChannelInfo i = Info(channel);
   dds_qos_t* q = dds_create_qos();
-  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_reliability(q, i.best_effort ? DDS_RELIABILITY_BEST_EFFORT : DDS_RELIABILITY_RELIABLE,
+                       DDS_SECS(1));
   dds_qset_durability(q, i.transient ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, i.depth);
   return q;

@@ -6,7 +6,15 @@
 
 namespace hv::dds {
 
-enum class Channel { kModel, kRequest, kReply, kProgress };
+enum class Channel {
+  kModel,
+  kRequest,
+  kReply,
+  kProgress,
+  kRangeImage,
+  kCameraFrame,
+  kDeviceStatus
+};
 
 /// The topic of `channel` on `participant`.
 Entity CreateTopic(dds_entity_t participant, Channel channel);

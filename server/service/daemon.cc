@@ -18,6 +18,7 @@
 #include "server/dds/model_codec.h"
 #include "server/dds/service_topics.h"
 #include "server/jobs/explore_job.h"
+#include "server/service/device_taps.h"
 #include "server/store/model_store.h"
 #include "solver/core/format_error.h"
 
@@ -86,11 +87,25 @@ struct Daemon::Impl {
   std::unique_ptr<store::ModelStore> store;
   Entity domain, participant, model_topic, request_topic, reply_topic, progress_topic;
   Entity model_writer, request_reader, reply_writer, progress_writer;
+  Entity range_image_topic, camera_frame_topic, device_status_topic;
+  Entity range_image_writer, camera_frame_writer, device_status_writer;
 
   std::mutex store_mutex;  // the store is used from the listener and the worker
   std::mutex mutex;        // guards the fields below and the rig
   scene::Scene scene;
   std::unique_ptr<devices::EmulatedRig> rig;
+  // The rig's devices as the jobs see them: each call's result is published.
+  std::unique_ptr<DeviceStatusWriter> status;
+  std::unique_ptr<TappedRangeSensor> range_sensor;
+  std::unique_ptr<TappedCamera> camera;
+  std::unique_ptr<TappedManipulator> manipulator;
+  void NewRig(const scene::Scene& s) {
+    rig = std::make_unique<devices::EmulatedRig>(s);
+    range_sensor =
+        std::make_unique<TappedRangeSensor>(rig->range_sensor(), range_image_writer.get(), *status);
+    camera = std::make_unique<TappedCamera>(rig->camera(), camera_frame_writer.get(), *status);
+    manipulator = std::make_unique<TappedManipulator>(rig->manipulator(), *status);
+  }
   std::thread worker;
   std::atomic<bool> busy{false};
   std::atomic<bool> cancel{false};
@@ -142,7 +157,6 @@ Daemon::Daemon(const DaemonOptions& o) : impl_(std::make_unique<Impl>()) {
   Impl& d = *impl_;
   d.options = o;
   d.scene = o.scene;
-  d.rig = std::make_unique<devices::EmulatedRig>(d.scene);
   auto st = store::ModelStore::Open(o.store_path);
   if (!st.ok()) throw std::runtime_error(st.error);
   d.store = std::move(*st.value);
@@ -158,6 +172,14 @@ Daemon::Daemon(const DaemonOptions& o) : impl_(std::make_unique<Impl>()) {
   d.model_writer = dds::CreateWriter(p, d.model_topic, dds::Channel::kModel);
   d.reply_writer = dds::CreateWriter(p, d.reply_topic, dds::Channel::kReply);
   d.progress_writer = dds::CreateWriter(p, d.progress_topic, dds::Channel::kProgress);
+  d.range_image_topic = dds::CreateTopic(p, dds::Channel::kRangeImage);
+  d.camera_frame_topic = dds::CreateTopic(p, dds::Channel::kCameraFrame);
+  d.device_status_topic = dds::CreateTopic(p, dds::Channel::kDeviceStatus);
+  d.range_image_writer = dds::CreateWriter(p, d.range_image_topic, dds::Channel::kRangeImage);
+  d.camera_frame_writer = dds::CreateWriter(p, d.camera_frame_topic, dds::Channel::kCameraFrame);
+  d.device_status_writer = dds::CreateWriter(p, d.device_status_topic, dds::Channel::kDeviceStatus);
+  d.status = std::make_unique<DeviceStatusWriter>(d.device_status_writer.get());
+  d.NewRig(d.scene);
   // Requests are answered on Cyclone's receive thread (a data-available
   // listener): no hand-over to another thread for the quick ones; device jobs
   // go to the worker.
@@ -356,7 +378,7 @@ void Daemon::Impl::RunJob(hv_msg_RequestId id, hv_msg_Operation op, std::string 
       scene::Scene s = scene::LoadSceneFile(argument);
       std::lock_guard<std::mutex> lock(mutex);
       scene = s;
-      rig = std::make_unique<devices::EmulatedRig>(scene);
+      NewRig(scene);
       session.reset();
       ReplyMsg r(id, hv_msg_REPLY_OK, "");
       r.Set(&r.msg.scene, scene.name);
@@ -366,8 +388,7 @@ void Daemon::Impl::RunJob(hv_msg_RequestId id, hv_msg_Operation op, std::string 
       spdlog::info("scene \"{}\" loaded from {}", scene.name, argument);
       return;
     }
-    devices::EmulatedRig& g = *rig;
-    const jobs::Devices devs{g.range_sensor(), g.camera(), g.manipulator()};
+    const jobs::Devices devs{*range_sensor, *camera, *manipulator};
     std::optional<model::Model> result;
     // Scan (for a push, only when nothing was learned on this scene yet).
     if (op != hv_msg_OP_PUSH || !session) {
