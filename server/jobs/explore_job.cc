@@ -350,6 +350,10 @@ struct Exploration::Impl {
       return;
     }
     still = frames.back();
+    // Progress within the push too: a client waits as long as progress comes.
+    report(reported, "push " + std::to_string(total_pushes) + " on " + target +
+                         " made; tracking its marks in " + std::to_string(frames.size()) +
+                         " frames");
 
     // Track, fit each body's world motion, split what moved as two.
     PushLog log;
