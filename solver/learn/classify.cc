@@ -34,10 +34,6 @@ double LineAngle(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return std::acos(std::min(1.0, c));
 }
 
-struct Usable {
-  const PushObservation* obs;
-};
-
 std::vector<const PushObservation*> UsablePushes(const std::vector<PushObservation>& pushes,
                                                  int min_marks) {
   std::vector<const PushObservation*> out;

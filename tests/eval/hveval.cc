@@ -200,9 +200,10 @@ void ExploreSummary(const std::string& name, const ExploreTally& t) {
   if (!t.friction_ratio.empty()) {
     std::vector<double> r = t.friction_ratio;
     std::sort(r.begin(), r.end());
-    std::printf("%s_friction_weight_over_truth_median=%.2f\n%s_friction_weight_over_truth_p10=%.2f\n"
-                "%s_friction_weight_over_truth_p90=%.2f\n",
-                n, r[r.size() / 2], n, r[r.size() / 10], n, r[(9 * r.size()) / 10]);
+    std::printf(
+        "%s_friction_weight_over_truth_median=%.2f\n%s_friction_weight_over_truth_p10=%.2f\n"
+        "%s_friction_weight_over_truth_p90=%.2f\n",
+        n, r[r.size() / 2], n, r[r.size() / 10], n, r[(9 * r.size()) / 10]);
   }
   if (t.axis_n)
     std::printf("%s_axis_center_error_mm_mean=%.2f\n%s_axis_center_error_mm_max=%.2f\n", n,

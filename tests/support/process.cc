@@ -22,6 +22,27 @@ std::string Slurp(const std::string& path) {
   return os.str();
 }
 
+// Starts `argv` in a process group of its own, stdin from /dev/null, stdout
+// and stderr into the given descriptors (-1: /dev/null). Returns its pid.
+pid_t Spawn(const std::vector<std::string>& argv, int out_fd, int err_fd) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setpgid(0, 0);
+    const int null_fd = open("/dev/null", O_RDWR);
+    dup2(null_fd, STDIN_FILENO);
+    dup2(out_fd >= 0 ? out_fd : null_fd, STDOUT_FILENO);
+    dup2(err_fd >= 0 ? err_fd : null_fd, STDERR_FILENO);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    std::fprintf(stderr, "cannot exec %s\n", args[0]);
+    _exit(127);
+  }
+  if (pid > 0) setpgid(pid, pid);
+  return pid;
+}
+
 }  // namespace
 
 std::string BinPath(const std::string& program) { return std::string(HV_BIN_DIR) + "/" + program; }
@@ -34,20 +55,7 @@ CommandResult RunCommand(const std::vector<std::string>& argv, double timeout_s)
   const int err_fd = mkstemp(err_tmpl);
   if (out_fd < 0 || err_fd < 0) return r;
 
-  const pid_t pid = fork();
-  if (pid == 0) {
-    setpgid(0, 0);
-    dup2(out_fd, STDOUT_FILENO);
-    dup2(err_fd, STDERR_FILENO);
-    const int null_fd = open("/dev/null", O_RDONLY);
-    dup2(null_fd, STDIN_FILENO);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    std::fprintf(stderr, "cannot exec %s\n", args[0]);
-    _exit(127);
-  }
+  const pid_t pid = Spawn(argv, out_fd, err_fd);
   close(out_fd);
   close(err_fd);
   if (pid > 0) {
@@ -78,21 +86,7 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv) {
   char err_tmpl[] = "/tmp/hv_child_err_XXXXXX";
   const int err_fd = mkstemp(err_tmpl);
   err_path_ = err_tmpl;
-  pid_ = fork();
-  if (pid_ == 0) {
-    setpgid(0, 0);
-    const int null_fd = open("/dev/null", O_RDWR);
-    dup2(null_fd, STDIN_FILENO);
-    dup2(null_fd, STDOUT_FILENO);
-    dup2(err_fd, STDERR_FILENO);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    std::fprintf(stderr, "cannot exec %s\n", args[0]);
-    _exit(127);
-  }
-  if (pid_ > 0) setpgid(pid_, pid_);
+  pid_ = Spawn(argv, -1, err_fd);
   close(err_fd);
 }
 

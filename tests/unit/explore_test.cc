@@ -127,8 +127,8 @@ TEST(ExploreTest, ACameraThatFailsMidwayLeavesTheRestUnknownWithTheReason) {
     f.camera_timeout = true;
     rig.SetFaults(f);
   };
-  const auto r = jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name,
-                                  {}, nullptr, false, fail_camera);
+  const auto r = jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name, {},
+                                  nullptr, false, fail_camera);
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_FALSE(r.value->model.complete);
   EXPECT_EQ(r.value->pushes.size(), 1u);
