@@ -6,11 +6,14 @@
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <memory>
+#include <sstream>
 #include <thread>
 
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include "hv_service.h"
 #include "server/dds/entity.h"
@@ -144,25 +147,95 @@ TEST_F(DaemonTest, AMalformedRequestFromTheWireGetsAnInvalidReply) {
   EXPECT_EQ(client.Send(status, std::chrono::seconds(20)).code, dds::Code::kOk);
 }
 
-TEST_F(DaemonTest, ASecondJobIsRefusedAndSigtermCancelsTheRunningOne) {
-  StartDaemon();
-  ChildProcess explore({BinPath("hvctl"), "--domain", domain_, "--timeout", "20", "explore"});
-  // Wait until the daemon says it is busy.
-  bool busy = false;
-  for (int i = 0; i < 200 && !busy; ++i) {
-    busy = Hvctl({"status"}).out.find("busy: explore") != std::string::npos;
-    if (!busy) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+// Polls the daemon's state until it contains `text` (about 5 s at most).
+bool StateShows(const std::function<testing::CommandResult()>& status, const std::string& text) {
+  for (int i = 0; i < 250; ++i) {
+    if (status().out.find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  ASSERT_TRUE(busy) << "the explore never started";
-  const auto scan = Hvctl({"scan"});
-  EXPECT_EQ(scan.exit_code, 1);
-  EXPECT_NE(scan.err.find("busy: scan refused: a job is running (explore"), std::string::npos)
-      << scan.err;
-  // Stopping the daemon cancels the job; its client hears so and does not hang.
+  return false;
+}
+
+TEST_F(DaemonTest, JobsWaitInTheQueueAndRunInOrderWhileHeartbeatsKeepTheirClients) {
+  StartDaemon({"--heartbeat", "0.2"});
+  auto status = [&] { return Hvctl({"status"}); };
+  ChildProcess first({BinPath("hvctl"), "--domain", domain_, "--timeout", "20", "explore"});
+  ASSERT_TRUE(StateShows(status, "busy: explore")) << "the explore never started";
+  ChildProcess second({BinPath("hvctl"), "--domain", domain_, "--timeout", "20", "explore"});
+  ASSERT_TRUE(StateShows(status, "; 1 queued")) << status().out;
+  // The scan waits two explorations (seconds) with 1 s of patience: only the
+  // daemon's heartbeats for queued jobs keep it from giving up.
+  ChildProcess third({BinPath("hvctl"), "--domain", domain_, "--timeout", "1", "scan"});
+  ASSERT_TRUE(StateShows(status, "; 2 queued")) << status().out;
+  EXPECT_EQ(first.Wait(120), 0) << first.Stderr();
+  EXPECT_EQ(second.Wait(120), 0) << second.Stderr();
+  EXPECT_EQ(third.Wait(120), 0) << third.Stderr();
+  EXPECT_NE(third.Stderr().find("queued: 2 job(s) ahead, running explore for "), std::string::npos)
+      << third.Stderr();
+  // All three were stored, in the order they ran: the scan is the last.
+  EXPECT_EQ(Hvctl({"model", "list"}).out, "default version 3 incomplete (3 stored)\n");
+  EXPECT_EQ(status().out, "daemon: idle; scene: default\n");
+}
+
+TEST_F(DaemonTest, AFullQueueRefusesAndSigtermAnswersTheRunningAndTheQueuedJob) {
+  StartDaemon({"--queue-limit", "1"});
+  auto status = [&] { return Hvctl({"status"}); };
+  ChildProcess explore({BinPath("hvctl"), "--domain", domain_, "--timeout", "20", "explore"});
+  ASSERT_TRUE(StateShows(status, "busy: explore")) << "the explore never started";
+  ChildProcess queued({BinPath("hvctl"), "--domain", domain_, "--timeout", "20", "scan"});
+  ASSERT_TRUE(StateShows(status, "; 1 queued")) << status().out;
+  const auto refused = Hvctl({"scan"});
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.err.find("busy: scan refused: the job queue is full (1 waiting behind explore"),
+            std::string::npos)
+      << refused.err;
+  // Stopping the daemon cancels the job and answers the queued one; neither
+  // client hangs.
   daemon_->Signal(SIGTERM);
   EXPECT_EQ(daemon_->Wait(20), 0) << daemon_->Stderr();
   EXPECT_EQ(explore.Wait(20), 1) << explore.Stderr();
-  EXPECT_NE(explore.Stderr().find("cancelled"), std::string::npos) << explore.Stderr();
+  EXPECT_NE(explore.Stderr().find("cancelled: explore cancelled"), std::string::npos)
+      << explore.Stderr();
+  EXPECT_EQ(queued.Wait(20), 1) << queued.Stderr();
+  EXPECT_NE(queued.Stderr().find("scan cancelled: hvd stopped before it ran"), std::string::npos)
+      << queued.Stderr();
+}
+
+TEST_F(DaemonTest, CtrlCOnHvctlCancelsItsJobAndHvctlCancelStopsAnyJob) {
+  // With JSON logs and fast heartbeats.
+  StartDaemon({"--log-format", "json", "--heartbeat", "0.2"});
+  auto status = [&] { return Hvctl({"status"}); };
+  ChildProcess explore({BinPath("hvctl"), "--domain", domain_, "--timeout", "20", "explore"});
+  ASSERT_TRUE(StateShows(status, "busy: explore"));
+  explore.Signal(SIGINT);
+  EXPECT_EQ(explore.Wait(20), 1) << explore.Stderr();
+  EXPECT_NE(explore.Stderr().find("cancelled: explore cancelled"), std::string::npos)
+      << explore.Stderr();
+  EXPECT_TRUE(StateShows(status, "idle"));
+
+  ChildProcess scan({BinPath("hvctl"), "--domain", domain_, "--timeout", "20", "scan"});
+  ASSERT_TRUE(StateShows(status, "busy: scan"));
+  const auto cancel = Hvctl({"cancel"});
+  EXPECT_EQ(cancel.exit_code, 0) << cancel.err;
+  EXPECT_NE(cancel.out.find("cancelling scan for "), std::string::npos) << cancel.out;
+  EXPECT_EQ(scan.Wait(20), 1) << scan.Stderr();
+  const auto nothing = Hvctl({"cancel"});
+  EXPECT_EQ(nothing.exit_code, 1);
+  EXPECT_NE(nothing.err.find("no job is running or queued"), std::string::npos) << nothing.err;
+  EXPECT_EQ(Hvctl({"model", "list"}).out, "") << "a cancelled job stores nothing";
+
+  daemon_->Signal(SIGTERM);
+  ASSERT_EQ(daemon_->Wait(20), 0);
+  // Every log line is one JSON object with time, level and message.
+  std::istringstream log(daemon_->Stderr());
+  int lines = 0;
+  for (std::string line; std::getline(log, line); ++lines) {
+    const auto j = nlohmann::json::parse(line, nullptr, false);
+    ASSERT_TRUE(j.is_object()) << line;
+    EXPECT_TRUE(j.contains("time") && j.contains("level") && j.contains("msg")) << line;
+    EXPECT_EQ(j.value("program", ""), "hvd");
+  }
+  EXPECT_GE(lines, 5);
 }
 
 TEST_F(DaemonTest, RawDataAndDeviceStatusArePublishedForWhoeverWantsThem) {

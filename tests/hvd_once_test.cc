@@ -89,6 +89,16 @@ TEST(HvdOnceTest, ABadConfigFileIsExit2NamingTheFileAndTheField) {
   const auto r = RunCommand({BinPath("hvd"), "--config", f.string()});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, f.string() + ": /domain: must be an integer in [0, 232], got 900\n");
+  std::ofstream(f) << R"({"log_format": "xml"})";
+  const auto format = RunCommand({BinPath("hvd"), "--config", f.string()});
+  EXPECT_EQ(format.exit_code, 2);
+  EXPECT_EQ(format.err, f.string() + ": /log_format: must be \"text\" or \"json\", got \"xml\"\n");
+  std::ofstream(f) << R"({"queue_limit": -1})";
+  const auto queue = RunCommand({BinPath("hvd"), "--config", f.string()});
+  EXPECT_EQ(queue.exit_code, 2);
+  EXPECT_NE(queue.err.find("/queue_limit: must be an integer in [0, 1000], got -1"),
+            std::string::npos)
+      << queue.err;
   fs::remove(f);
 }
 

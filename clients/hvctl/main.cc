@@ -48,6 +48,11 @@ int ExitOf(hv::dds::Code c) {
 
 // Progress on stderr: a bar on a terminal, plain lines otherwise.
 void ShowProgress(double f, const std::string& stage) {
+  // The daemon repeats the last stage as a heartbeat: a plain log shows it once.
+  static std::string last;
+  const std::string line = std::to_string(static_cast<int>(100 * f)) + stage;
+  if (line == last) return;
+  last = line;
   if (isatty(fileno(stderr))) {
     const int filled = static_cast<int>(20 * f);
     std::fprintf(stderr, "\r[%s%s] %3.0f%% %-60.60s%s", std::string(filled, '#').c_str(),
@@ -145,6 +150,7 @@ int main(int argc, char** argv) {
   explore->add_flag("--json", json, "print the model");
   std::string object, direction, point;
   double distance = 0;
+  auto* cancel = app.add_subcommand("cancel", "cancel the running device job and every queued one");
   auto* push = app.add_subcommand("push", "push one object");
   push->add_option("OBJECT", object, "model object id")->required();
   push->add_option("--direction", direction, "DX,DY");
@@ -211,6 +217,9 @@ int main(int argc, char** argv) {
       call.point = Eigen::Vector3d(p[0], p[1], p[2]);
     }
     patient = true;
+  } else if (cancel->parsed()) {
+    call.op = hv::dds::Op::kCancel;
+    call.object = "*";  // every client's jobs, not only this process's (it has none)
   } else if (model_get->parsed()) {
     call.op = hv::dds::Op::kModelGet;
     call.scene = model_scene;
@@ -239,7 +248,9 @@ int main(int argc, char** argv) {
       return kExitOk;
     }
     const auto timeout = std::chrono::milliseconds(static_cast<long>(timeout_s * 1000));
-    const hv::dds::Answer a = client.Send(call, timeout, patient, ShowProgress);
+    // Ctrl-C (or SIGTERM) during a job cancels it on the daemon.
+    const hv::dds::Answer a =
+        client.Send(call, timeout, patient, ShowProgress, [] { return g_stop.load(); });
     if (a.code != hv::dds::Code::kOk) {
       std::cerr << "hvctl: " << hv::dds::CodeName(a.code) << ": " << a.message << "\n";
       return ExitOf(a.code);
@@ -256,6 +267,8 @@ int main(int argc, char** argv) {
                                     : hv::model::ModelToJsonText(*a.model));
     } else if (scene_load->parsed()) {
       std::cout << "scene " << a.scene << " loaded\n";
+    } else if (cancel->parsed()) {
+      std::cout << a.message << "\n";
     } else if (json && a.model) {
       std::cout << hv::model::ModelToJsonText(*a.model);
     } else if (a.model) {

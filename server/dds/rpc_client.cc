@@ -78,7 +78,8 @@ RpcClient::RpcClient(int domain, const std::string& config) : impl_(std::make_un
 RpcClient::~RpcClient() = default;
 
 Answer RpcClient::Send(const Call& call, std::chrono::milliseconds timeout, bool patient,
-                       const std::function<void(double, const std::string&)>& on_progress) {
+                       const std::function<void(double, const std::string&)>& on_progress,
+                       const std::function<bool()>& interrupted) {
   using Clock = std::chrono::steady_clock;
   Impl& c = *impl_;
   Answer a;
@@ -111,7 +112,21 @@ Answer RpcClient::Send(const Call& call, std::chrono::milliseconds timeout, bool
   Check(dds_write(c.request_writer.get(), &q), "dds_write request");
 
   auto deadline = Clock::now() + timeout;
+  bool cancel_sent = false;
   while (Clock::now() < deadline) {
+    // Interrupted: ask the daemon to cancel our job, then wait for its reply
+    // (CANCELLED, or the result if it was already done).
+    if (!cancel_sent && interrupted && interrupted()) {
+      hv_msg_Request cancel;
+      std::memset(&cancel, 0, sizeof cancel);
+      cancel.id.requester = const_cast<char*>(requester_.c_str());
+      cancel.id.number = next_++;
+      cancel.op = hv_msg_OP_CANCEL;
+      cancel.scene = cancel.object = const_cast<char*>("");
+      Check(dds_write(c.request_writer.get(), &cancel), "dds_write cancel");
+      cancel_sent = true;
+      deadline = Clock::now() + timeout;
+    }
     // Progress of our job.
     for (;;) {
       void* s[1] = {nullptr};

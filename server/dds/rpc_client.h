@@ -57,8 +57,11 @@ class RpcClient {
   /// Sends and waits for the reply: up to `timeout` for a daemon to match
   /// and, once the request is out, up to `timeout` of silence (progress
   /// resets it when `patient`). `on_progress(fraction, stage)` sees progress.
+  /// When `interrupted()` turns true, the daemon is asked to cancel this
+  /// requester's jobs and the reply (normally CANCELLED) is still awaited.
   Answer Send(const Call& call, std::chrono::milliseconds timeout, bool patient = false,
-              const std::function<void(double, const std::string&)>& on_progress = nullptr);
+              const std::function<void(double, const std::string&)>& on_progress = nullptr,
+              const std::function<bool()>& interrupted = nullptr);
 
   /// Calls `on_model` for each model sample (the latest of every scene at
   /// once, then each new version) until it returns false or `stop()` is true.

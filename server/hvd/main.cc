@@ -1,5 +1,6 @@
 // hvd: the Haptic Vision daemon (../shared/spec/commands.md, docs/api.md).
 //   hvd [--scene FILE] [--domain N] [--store PATH] [--config FILE] [--log-level LEVEL]
+//       [--log-format text|json] [--queue-limit N] [--heartbeat S]
 //   hvd --scene FILE --once scan|explore
 // Without --once: the DDS service on the emulators until SIGINT or SIGTERM.
 // With --once: the job on the emulators, the hv-model/1 JSON on stdout,
@@ -23,6 +24,7 @@
 #include "server/jobs/explore_job.h"
 #include "server/jobs/scan_job.h"
 #include "server/service/daemon.h"
+#include "server/service/json_log.h"
 #include "server/store/model_store.h"
 #include "solver/core/format_error.h"
 #include "solver/core/json_cursor.h"
@@ -38,15 +40,18 @@ constexpr int kExitInvalid = 2;
 // The configuration file (docs/api.md, config/hvd.json): the same settings
 // as the flags, which win when both are given.
 struct Config {
-  std::optional<int> domain;
-  std::optional<std::string> store, scene, log_level;
+  std::optional<int> domain, queue_limit;
+  std::optional<std::string> store, scene, log_level, log_format;
+  std::optional<double> heartbeat_s;
 };
 
 Config LoadConfig(const std::string& path, std::vector<std::string>* warnings) {
   const nlohmann::json doc = hv::ParseJsonText(hv::ReadTextFile(path), path);
   const hv::JsonCursor c(doc, path);
   c.ExpectObject();
-  c.CollectUnknownKeys({"domain", "store", "scene", "log_level"}, warnings);
+  c.CollectUnknownKeys(
+      {"domain", "store", "scene", "log_level", "log_format", "queue_limit", "heartbeat_s"},
+      warnings);
   Config cfg;
   if (auto d = c.OptionalMember("domain")) cfg.domain = static_cast<int>(d->IntegerInRange(0, 232));
   if (auto v = c.OptionalMember("store")) cfg.store = v->String();
@@ -58,6 +63,14 @@ Config LoadConfig(const std::string& path, std::vector<std::string>* warnings) {
       v->Fail("must be one of trace, debug, info, warn, error, got \"" + level + "\"");
     cfg.log_level = level;
   }
+  if (auto v = c.OptionalMember("log_format")) {
+    const std::string f = v->String();
+    if (f != "text" && f != "json") v->Fail("must be \"text\" or \"json\", got \"" + f + "\"");
+    cfg.log_format = f;
+  }
+  if (auto v = c.OptionalMember("queue_limit"))
+    cfg.queue_limit = static_cast<int>(v->IntegerInRange(0, 1000));
+  if (auto v = c.OptionalMember("heartbeat_s")) cfg.heartbeat_s = v->NumberInRange(0.05, 60.0);
   return cfg;
 }
 
@@ -68,8 +81,11 @@ extern "C" void OnSignal(int) { g_stop = true; }
 
 int main(int argc, char** argv) {
   CLI::App app{"hvd: the Haptic Vision daemon"};
-  std::string scene_file, once, store, config, log_level = "info";
+  std::string scene_file, once, store, config, log_level = "info", log_format = "text";
   int domain = 0;
+  hv::service::DaemonOptions defaults;
+  int queue_limit = defaults.queue_limit;
+  double heartbeat_s = defaults.heartbeat_s;
   app.add_option("--scene", scene_file,
                  "hv-scene/1 file the emulators act on (default: the built-in scene)");
   app.add_option("--once", once, "run one job without DDS and print the model")
@@ -83,6 +99,14 @@ int main(int argc, char** argv) {
   app.add_option("--config", config, "configuration file");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.add_option("--log-format", log_format, "text (one line each) or json (one object each)")
+      ->check(CLI::IsMember({"text", "json"}));
+  app.add_option("--queue-limit", queue_limit,
+                 "device jobs that may wait behind the running one (default 8)")
+      ->check(CLI::Range(0, 1000));
+  app.add_option("--heartbeat", heartbeat_s,
+                 "seconds between progress heartbeats of running and queued jobs (default 2)")
+      ->check(CLI::Range(0.05, 60.0));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -101,6 +125,9 @@ int main(int argc, char** argv) {
       if (cfg.store && app.count("--store") == 0) store = *cfg.store;
       if (cfg.scene && app.count("--scene") == 0) scene_file = *cfg.scene;
       if (cfg.log_level && app.count("--log-level") == 0) log_level = *cfg.log_level;
+      if (cfg.log_format && app.count("--log-format") == 0) log_format = *cfg.log_format;
+      if (cfg.queue_limit && app.count("--queue-limit") == 0) queue_limit = *cfg.queue_limit;
+      if (cfg.heartbeat_s && app.count("--heartbeat") == 0) heartbeat_s = *cfg.heartbeat_s;
     } catch (const hv::FormatError& e) {
       std::cerr << e.what() << "\n";
       return kExitInvalid;
@@ -114,10 +141,13 @@ int main(int argc, char** argv) {
     return kExitInvalid;
   }
   if (once.empty()) {
-    // Logs on stderr, one line each.
+    // Logs on stderr: one line each, or one JSON object each.
     auto logger = spdlog::stderr_color_mt("hvd");
     spdlog::set_default_logger(logger);
-    spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %l hvd: %v");
+    if (log_format == "json")
+      spdlog::set_formatter(hv::service::MakeJsonLogFormatter("hvd"));
+    else
+      spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %l hvd: %v");
     spdlog::set_level(spdlog::level::from_str(log_level));
     struct sigaction sa {};
     sa.sa_handler = OnSignal;
@@ -128,6 +158,8 @@ int main(int argc, char** argv) {
       o.domain = domain;
       o.store_path = store.empty() ? hv::store::DefaultStorePath() : store;
       o.scene = scene;
+      o.queue_limit = queue_limit;
+      o.heartbeat_s = heartbeat_s;
       hv::service::Daemon daemon(o);
       daemon.Run(g_stop);
     } catch (const std::exception& e) {

@@ -3,7 +3,9 @@
 #include <Eigen/Core>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
+#include <deque>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
@@ -106,11 +108,26 @@ struct Daemon::Impl {
     camera = std::make_unique<TappedCamera>(rig->camera(), camera_frame_writer.get(), *status);
     manipulator = std::make_unique<TappedManipulator>(rig->manipulator(), *status);
   }
+  // Device jobs wait here in arrival order and run one at a time on the
+  // worker; reads never wait for them.
+  struct Job {
+    std::string requester;
+    std::int64_t number = 0;
+    hv_msg_Operation op = hv_msg_OP_STATUS;
+    std::string argument;  ///< scene load: the file; push: the object
+    std::optional<jobs::ManualPush> manual;
+    std::string Label() const { return std::string(OpName(op)) + " for " + requester; }
+    hv_msg_RequestId Id() const { return {const_cast<char*>(requester.c_str()), number}; }
+  };
   std::thread worker;
-  std::atomic<bool> busy{false};
+  std::condition_variable wake;  // a job was queued, or the daemon stops
+  std::deque<Job> queue;
+  bool stopping = false;
   std::atomic<bool> cancel{false};
-  std::string job;  // what runs, for status and refusals
-  std::string job_requester;
+  std::optional<Job> running;  // for status, cancel and heartbeats
+  std::string job;             // running->Label(), or empty
+  double last_fraction = 0.0;  // the running job's last progress, repeated as a heartbeat
+  std::string last_stage;
   // What was learned on the current scene so far (the last scan or explore,
   // and the pushes since): single pushes add to it.
   std::unique_ptr<jobs::Exploration> session;
@@ -148,9 +165,12 @@ struct Daemon::Impl {
 
   void Answer(const hv_msg_Request& q);
   void TakeRequests();
-  void StartJob(const hv_msg_Request& q);
-  void RunJob(hv_msg_RequestId id, hv_msg_Operation op, std::string argument,
-              const std::optional<jobs::ManualPush>& manual);
+  void Enqueue(const hv_msg_Request& q);
+  void Cancel(const hv_msg_Request& q);
+  void WorkLoop();
+  void RunJob(const Job& j);
+  void Heartbeat();
+  void Stop();
 };
 
 Daemon::Daemon(const DaemonOptions& o) : impl_(std::make_unique<Impl>()) {
@@ -196,14 +216,12 @@ Daemon::Daemon(const DaemonOptions& o) : impl_(std::make_unique<Impl>()) {
     auto m = d.store->Get(s.scene);
     if (m.ok() && *m.value) d.Publish(**m.value);
   }
+  d.worker = std::thread([&d] { d.WorkLoop(); });  // last: nothing below may throw
   spdlog::info("serving on domain {}: scene \"{}\", store {} ({} scenes stored)", o.domain,
                d.scene.name, o.store_path, list.value->size());
 }
 
-Daemon::~Daemon() {
-  impl_->cancel = true;
-  if (impl_->worker.joinable()) impl_->worker.join();
-}
+Daemon::~Daemon() { impl_->Stop(); }
 
 void Daemon::Impl::Answer(const hv_msg_Request& q) {
   const std::string who = Str(q.id.requester);
@@ -213,7 +231,9 @@ void Daemon::Impl::Answer(const hv_msg_Request& q) {
       case hv_msg_OP_STATUS: {
         ReplyMsg r(q.id, hv_msg_REPLY_OK, "");
         std::lock_guard<std::mutex> lock(mutex);
-        r.Set(&r.msg.state, busy ? "busy: " + job : "idle");
+        std::string state = running ? "busy: " + job : "idle";
+        if (!queue.empty()) state += "; " + std::to_string(queue.size()) + " queued";
+        r.Set(&r.msg.state, state);
         r.Set(&r.msg.scene, scene.name);
         Send(r);
         return;
@@ -265,21 +285,9 @@ void Daemon::Impl::Answer(const hv_msg_Request& q) {
         Send(r);
         return;
       }
-      case hv_msg_OP_CANCEL: {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!busy) {
-          ReplyMsg r(q.id, hv_msg_REPLY_NOT_FOUND, "no job is running");
-          Send(r);
-        } else if (!who.empty() && who != job_requester) {
-          ReplyMsg r(q.id, hv_msg_REPLY_INVALID, "the running job (" + job + ") is not yours");
-          Send(r);
-        } else {
-          cancel = true;
-          ReplyMsg r(q.id, hv_msg_REPLY_OK, "cancelling " + job);
-          Send(r);
-        }
+      case hv_msg_OP_CANCEL:
+        Cancel(q);
         return;
-      }
       case hv_msg_OP_PUSH:
         if (Str(q.object).empty()) {
           ReplyMsg r(q.id, hv_msg_REPLY_INVALID, "object: which object to push is missing");
@@ -303,12 +311,12 @@ void Daemon::Impl::Answer(const hv_msg_Request& q) {
           Send(r);
           return;
         }
-        StartJob(q);
+        Enqueue(q);
         return;
       case hv_msg_OP_SCENE_LOAD:
       case hv_msg_OP_SCAN:
       case hv_msg_OP_EXPLORE:
-        StartJob(q);
+        Enqueue(q);
         return;
     }
     ReplyMsg r(q.id, hv_msg_REPLY_INVALID,
@@ -320,46 +328,138 @@ void Daemon::Impl::Answer(const hv_msg_Request& q) {
   }
 }
 
-void Daemon::Impl::StartJob(const hv_msg_Request& q) {
-  std::lock_guard<std::mutex> lock(mutex);
-  if (busy) {
-    ReplyMsg r(q.id, hv_msg_REPLY_BUSY,
-               std::string(OpName(q.op)) + " refused: a job is running (" + job +
-                   "); try again when it ends");
-    Send(r);
-    return;
-  }
+void Daemon::Impl::Enqueue(const hv_msg_Request& q) {
   if (q.op == hv_msg_OP_SCENE_LOAD && Str(q.scene).empty()) {
     ReplyMsg r(q.id, hv_msg_REPLY_INVALID, "scene: the scene file path is empty");
     Send(r);
     return;
   }
-  if (worker.joinable()) worker.join();  // the last job has answered
-  busy = true;
-  cancel = false;
-  job = std::string(OpName(q.op)) + " for " + Str(q.id.requester);
-  job_requester = Str(q.id.requester);
-  hv_msg_RequestId id;
-  id.requester = dds_string_dup(q.id.requester ? q.id.requester : "");
-  id.number = q.id.number;
-  std::optional<jobs::ManualPush> manual;
+  Job j;
+  j.requester = Str(q.id.requester);
+  j.number = q.id.number;
+  j.op = q.op;
+  j.argument = q.op == hv_msg_OP_PUSH ? Str(q.object) : Str(q.scene);
   if (q.op == hv_msg_OP_PUSH && (q.has_direction || q.has_point || q.distance > 0)) {
-    manual = jobs::ManualPush{};
-    if (q.has_point) manual->start = Eigen::Vector3d(q.point.x, q.point.y, q.point.z);
-    if (q.has_direction) manual->direction = Eigen::Vector2d(q.direction.x, q.direction.y);
-    if (q.distance > 0) manual->travel_m = q.distance;
+    j.manual = jobs::ManualPush{};
+    if (q.has_point) j.manual->start = Eigen::Vector3d(q.point.x, q.point.y, q.point.z);
+    if (q.has_direction) j.manual->direction = Eigen::Vector2d(q.direction.x, q.direction.y);
+    if (q.distance > 0) j.manual->travel_m = q.distance;
   }
-  const std::string arg = q.op == hv_msg_OP_PUSH ? Str(q.object) : Str(q.scene);
-  worker = std::thread([this, id, op = q.op, arg, manual]() mutable {
-    RunJob(id, op, arg, manual);
-    dds_free(id.requester);
-  });
+  std::lock_guard<std::mutex> lock(mutex);
+  if (stopping) {
+    ReplyMsg r(q.id, hv_msg_REPLY_CANCELLED,
+               std::string(OpName(q.op)) + " refused: hvd is stopping");
+    Send(r);
+    return;
+  }
+  if (static_cast<int>(queue.size()) >= options.queue_limit) {
+    ReplyMsg r(q.id, hv_msg_REPLY_BUSY,
+               std::string(OpName(q.op)) + " refused: the job queue is full (" +
+                   std::to_string(queue.size()) + " waiting behind " + job + "); try again later");
+    Send(r);
+    return;
+  }
+  const std::size_t ahead = queue.size() + (running ? 1 : 0);
+  queue.push_back(std::move(j));
+  if (ahead > 0) {
+    spdlog::info("{} queued behind {} job(s)", queue.back().Label(), ahead);
+    SendProgress(q.id, q.op, 0.0,
+                 "queued: " + std::to_string(ahead) + " job(s) ahead, running " + job);
+  }
+  wake.notify_one();
 }
 
-void Daemon::Impl::RunJob(hv_msg_RequestId id, hv_msg_Operation op, std::string argument,
-                          const std::optional<jobs::ManualPush>& manual) {
+void Daemon::Impl::Cancel(const hv_msg_Request& q) {
+  // object "*" (or an empty requester): every job; else the requester's own.
+  const std::string who = Str(q.object) == "*" ? "" : Str(q.id.requester);
+  std::lock_guard<std::mutex> lock(mutex);
+  std::vector<std::string> done;
+  // Queued jobs of this requester leave the queue, each with its own reply.
+  for (auto it = queue.begin(); it != queue.end();) {
+    if (!who.empty() && it->requester != who) {
+      ++it;
+      continue;
+    }
+    ReplyMsg r(it->Id(), hv_msg_REPLY_CANCELLED,
+               std::string(OpName(it->op)) + " cancelled before it ran");
+    Send(r);
+    done.push_back(it->Label() + " (queued)");
+    it = queue.erase(it);
+  }
+  if (running && (who.empty() || running->requester == who)) {
+    cancel = true;
+    done.push_back(job);
+  }
+  if (done.empty()) {
+    ReplyMsg r(q.id, hv_msg_REPLY_NOT_FOUND,
+               running ? "no job of yours is running or queued (running: " + job + ")"
+                       : "no job is running or queued");
+    Send(r);
+    return;
+  }
+  std::string list;
+  for (const auto& d : done) list += (list.empty() ? "" : ", ") + d;
+  ReplyMsg r(q.id, hv_msg_REPLY_OK, "cancelling " + list);
+  Send(r);
+}
+
+void Daemon::Impl::WorkLoop() {
+  std::unique_lock<std::mutex> lock(mutex);
+  for (;;) {
+    wake.wait(lock, [&] { return stopping || !queue.empty(); });
+    if (stopping) break;
+    running = std::move(queue.front());
+    queue.pop_front();
+    job = running->Label();
+    cancel = false;
+    last_fraction = 0.0;
+    last_stage = "started";
+    lock.unlock();
+    RunJob(*running);
+    lock.lock();
+    running.reset();
+    job.clear();
+  }
+  // Stopping: what still waits is answered, not dropped.
+  for (const Job& j : queue) {
+    ReplyMsg r(j.Id(), hv_msg_REPLY_CANCELLED,
+               std::string(OpName(j.op)) + " cancelled: hvd stopped before it ran");
+    Send(r);
+  }
+  queue.clear();
+}
+
+void Daemon::Impl::Heartbeat() {
+  std::lock_guard<std::mutex> lock(mutex);
+  if (running) SendProgress(running->Id(), running->op, last_fraction, last_stage);
+  std::size_t ahead = running ? 1 : 0;
+  for (const Job& j : queue)
+    SendProgress(j.Id(), j.op, 0.0,
+                 "queued: " + std::to_string(ahead++) + " job(s) ahead, running " + job);
+}
+
+void Daemon::Impl::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    stopping = true;
+    cancel = true;
+  }
+  wake.notify_all();
+  if (worker.joinable()) worker.join();
+}
+
+void Daemon::Impl::RunJob(const Job& j) {
+  const hv_msg_RequestId id = j.Id();
+  const hv_msg_Operation op = j.op;
+  const std::string& argument = j.argument;
+  const std::optional<jobs::ManualPush>& manual = j.manual;
   auto progress = [&](double f, const std::string& stage) {
     if (cancel) throw Cancelled{};
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      last_fraction = f;
+      last_stage = stage;
+    }
     SendProgress(id, op, f, stage);
   };
   auto finish = [&](hv_msg_ReplyCode code, const std::string& message,
@@ -369,9 +469,6 @@ void Daemon::Impl::RunJob(hv_msg_RequestId id, hv_msg_Operation op, std::string 
     Send(r);
     spdlog::info("{}#{} {}: {}", Str(id.requester), id.number, OpName(op),
                  code == hv_msg_REPLY_OK ? "done" : message);
-    std::lock_guard<std::mutex> lock(mutex);
-    busy = false;
-    job.clear();
   };
   try {
     if (op == hv_msg_OP_SCENE_LOAD) {
@@ -383,8 +480,6 @@ void Daemon::Impl::RunJob(hv_msg_RequestId id, hv_msg_Operation op, std::string 
       ReplyMsg r(id, hv_msg_REPLY_OK, "");
       r.Set(&r.msg.scene, scene.name);
       Send(r);
-      busy = false;
-      job.clear();
       spdlog::info("scene \"{}\" loaded from {}", scene.name, argument);
       return;
     }
@@ -441,12 +536,25 @@ void Daemon::Impl::TakeRequests() {
 void Daemon::Run(const std::atomic<bool>& stop) {
   Impl& d = *impl_;
   d.TakeRequests();  // what came before the listener was attached
-  while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  spdlog::info("stopping{}", d.busy ? ": cancelling " + d.job : "");
+  using Clock = std::chrono::steady_clock;
+  const auto beat = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(d.options.heartbeat_s));
+  auto next_beat = Clock::now() + beat;
+  while (!stop) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (Clock::now() >= next_beat) {
+      d.Heartbeat();
+      next_beat = Clock::now() + beat;
+    }
+  }
+  {
+    std::lock_guard<std::mutex> lock(d.mutex);
+    spdlog::info("stopping{}{}", d.running ? ": cancelling " + d.job : "",
+                 d.queue.empty() ? "" : " and " + std::to_string(d.queue.size()) + " queued");
+  }
   // No more requests: the listener goes with the reader.
   d.request_reader = Entity();
-  d.cancel = true;
-  if (d.worker.joinable()) d.worker.join();
+  d.Stop();
 }
 
 }  // namespace hv::service

@@ -19,6 +19,13 @@ hv_msg_Pose PoseOf(const Eigen::Isometry3d& x) {
   return p;
 }
 
+// Raw images are big (a camera frame is 1.2 MB, an explore takes about a
+// hundred): they are serialized only while someone subscribes.
+bool AnyoneListens(dds_entity_t writer) {
+  dds_publication_matched_status_t st;
+  return dds_get_publication_matched_status(writer, &st) == DDS_RETCODE_OK && st.current_count > 0;
+}
+
 }  // namespace
 
 void DeviceStatusWriter::Report(const std::string& device, const std::string& error,
@@ -34,7 +41,7 @@ void DeviceStatusWriter::Report(const std::string& device, const std::string& er
 devices::DeviceResult<RangeImage> TappedRangeSensor::Capture(const Eigen::Isometry3d& pose) {
   auto r = inner_.Capture(pose);
   status_.Report("range_sensor", r.error, ++calls_);
-  if (r.ok()) {
+  if (r.ok() && AnyoneListens(writer_)) {
     const RangeImage& img = *r.value;
     hv_msg_RangeImage m;
     m.intrinsics = Intr(img.intrinsics);
@@ -50,7 +57,7 @@ devices::DeviceResult<RangeImage> TappedRangeSensor::Capture(const Eigen::Isomet
 devices::DeviceResult<CameraFrame> TappedCamera::Capture(double t_s) {
   auto r = inner_.Capture(t_s);
   status_.Report("camera", r.error, ++calls_);
-  if (r.ok()) {
+  if (r.ok() && AnyoneListens(writer_)) {
     const CameraFrame& f = *r.value;
     hv_msg_CameraFrame m;
     m.intrinsics = Intr(f.intrinsics);
