@@ -1,7 +1,8 @@
 # server/: the daemon hvd and its DDS adapter.
 #   dds/  RAII entities, loopback configuration, and the one place that
 #         converts between IDL samples and the project's types (hv_dds)
-add_library(hv_dds dds/entity.cc dds/model_codec.cc dds/service_topics.cc dds/rpc_client.cc)
+add_library(hv_dds dds/entity.cc dds/model_codec.cc dds/service_topics.cc dds/rpc_client.cc
+                   dds/model_subscriber.cc)
 target_link_libraries(hv_dds PUBLIC hv_idl hv_model CycloneDDS::ddsc)
 hv_project_target(hv_dds)
 

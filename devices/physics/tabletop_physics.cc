@@ -7,6 +7,7 @@
 #include <Simbody.h>
 #include <Eigen/Geometry>
 
+#include "devices/physics/friction.h"
 #include "devices/scene/markers.h"
 #include "solver/core/check.h"
 
@@ -19,7 +20,6 @@ namespace st = SimTK;  // never `using namespace SimTK` beside Eigen
 // force limit (19.6 N) is reached within about 1 mm of penetration, and the
 // friction regularisation velocity is well below the push speed (20 mm/s) so
 // that sliding friction is within 3% of Coulomb's mu N.
-constexpr double kFrictionRegularisationM_S = 0.005;
 constexpr double kFingerStiffnessN_M = 2.0e4;
 constexpr double kFingerDampingNs_M = 10.0;
 constexpr double kFingerFriction = 0.6;
@@ -38,19 +38,6 @@ constexpr double kStepS = 0.001;
 constexpr int kPatchGrid = 4;
 constexpr double kApproachStepM = 0.0002;  // marching step of the free approach
 constexpr double kApproachGapM = 0.001;    // simulation starts this far from contact
-
-// Regularised Coulomb friction -mu_n v / sqrt(|v|^2 + v_r^2). Its slope at
-// rest, mu_n / v_r, acts as a damper; an explicit step is stable only while
-// slope * step / mass stays below 2, so v_r grows where the normal force is
-// large for the mass it acts on (a finger pressing at the force limit).
-constexpr double kFrictionStability = 0.5;  // slope * step / mass at most this
-
-Eigen::Vector2d RegularisedFriction(double mu_n, const Eigen::Vector2d& v, double mass,
-                                    double step_s) {
-  const double v_r =
-      std::max(kFrictionRegularisationM_S, mu_n * step_s / (kFrictionStability * mass));
-  return -mu_n * v / std::sqrt(v.squaredNorm() + v_r * v_r);
-}
 
 Eigen::Vector3d ToEigen(const st::Vec3& v) { return {v[0], v[1], v[2]}; }
 st::Vec3 ToSimTK(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }

@@ -78,6 +78,44 @@ std::optional<double> SlidingForce(const devices::PushRecord& r) {
   return mid[mid.size() / 2];
 }
 
+// Friction x weight from the work the finger did against how far the body's
+// footprint slid: quasi-statically all of the work goes into friction, and
+// with the pressure spread evenly under the footprint the friction dissipates
+// mu m g times the mean path length of its points. Unlike the force alone
+// this holds when the push also turns the body (a push at the greatest moment
+// needs less force than a slide: the force alone reads 0.5 to 0.8 of mu m g).
+std::optional<double> FrictionFromWork(const devices::PushRecord& r, const track::BodyTrack& body,
+                                       const Polygon2& footprint) {
+  double work = 0.0;
+  for (std::size_t k = 1; k < r.path.size(); ++k)
+    work += r.path[k - 1].force_n * (r.path[k].finger - r.path[k - 1].finger).head<2>().norm();
+  if (footprint.size() < 3 || body.path.size() < 3 || !(work > 0)) return std::nullopt;
+  Eigen::Vector2d lo = footprint.front(), hi = footprint.front();
+  for (const auto& p : footprint) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  constexpr int kGrid = 8;
+  double travelled = 0.0;
+  int points = 0;
+  for (int gx = 0; gx < kGrid; ++gx)
+    for (int gy = 0; gy < kGrid; ++gy) {
+      const Eigen::Vector2d x(lo.x() + (hi.x() - lo.x()) * (gx + 0.5) / kGrid,
+                              lo.y() + (hi.y() - lo.y()) * (gy + 0.5) / kGrid);
+      if (!PolygonContains(footprint, x)) continue;
+      // Every second frame: the mark noise adds less to a path than it does
+      // frame by frame.
+      Eigen::Vector2d at = motion::Apply(body.path.front(), x);
+      for (std::size_t f = 2; f < body.path.size(); f += 2) {
+        const Eigen::Vector2d next = motion::Apply(body.path[f], x);
+        travelled += (next - at).norm();
+        at = next;
+      }
+      ++points;
+    }
+  if (points == 0) return std::nullopt;
+  const double mean_path = travelled / points;
+  if (mean_path < 0.005) return std::nullopt;  // too little slide to tell
+  return work / mean_path;
+}
+
 // How fast the body's centroid (tracked through the frames) moved against the
 // finger over the last `window_m` (or more) of finger travel before the
 // contact ended: a free object keeps up with the finger to the end, a bounded
@@ -424,6 +462,7 @@ struct Exploration::Impl {
 
     // Evidence and classification for the pushed arc(s), before the geometry moves.
     std::ostringstream outcome;
+    std::optional<double> friction_from_work;  // of the pushed body (not after a split)
     for (const auto& id : evidence_for) {
       ArcState& as = state[id];
       model::Arc* a = SupportArc(&m, id);
@@ -460,6 +499,7 @@ struct Exploration::Impl {
                                          o.push_speed_m_s)) {
             obs.end_speed_ratio = *ratio;
           }
+          friction_from_work = FrictionFromWork(*pushed.value, bt, n->footprint);
         }
       }
       // Stopped against a neighbour, not by a bound of its own: no evidence of bounds.
@@ -552,7 +592,7 @@ struct Exploration::Impl {
       // Friction x weight from the quasi-static force of a free slide.
       if ((c.type == ConstraintType::kFree || c.type == ConstraintType::kBounded) && id == target &&
           !pushed.value->blocked) {
-        if (auto f = SlidingForce(*pushed.value)) {
+        if (auto f = friction_from_work ? friction_from_work : SlidingForce(*pushed.value)) {
           c.friction_weight_n = *f;
           n->mass = *f / (o.assumed_friction * 9.81);
           const std::string note =

@@ -103,7 +103,12 @@ ExploreScore ScoreExplore(const scene::Scene& s, const world::Snapshot& truth,
     }
     if (a.truth == ConstraintType::kFree && a.found == ConstraintType::kFree &&
         arc->constraint.friction_weight_n) {
-      const double truth_n = s.FrictionOf(i) * o.mass * 9.81;
+      // What slides on the carrier's friction: the object and all it carries.
+      double carried = 0.0;
+      for (std::size_t j = 0; j < s.objects.size(); ++j)
+        for (auto k = std::optional<std::size_t>(j); k; k = s.IndexOf(s.objects[*k].on))
+          if (*k == i) carried += s.objects[j].mass;
+      const double truth_n = s.FrictionOf(i) * carried * 9.81;
       a.friction_weight_ratio = *arc->constraint.friction_weight_n / truth_n;
     }
     if (a.truth == ConstraintType::kAxis && a.found == ConstraintType::kAxis) {
