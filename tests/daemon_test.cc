@@ -238,6 +238,46 @@ TEST_F(DaemonTest, CtrlCOnHvctlCancelsItsJobAndHvctlCancelStopsAnyJob) {
   EXPECT_GE(lines, 5);
 }
 
+// Waits until `text` shows in a process's stderr (about 20 s at most).
+bool StderrShows(const ChildProcess& p, const std::string& text) {
+  for (int i = 0; i < 1000; ++i) {
+    if (p.Stderr().find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+TEST_F(DaemonTest, ThreeSimulatorsJoinLateRunTheSameVersionAndRebuildOnANewOne) {
+  StartDaemon();
+  ASSERT_EQ(Hvctl({"explore"}).exit_code, 0);
+  // They join after version 1 was published, and get it at once.
+  std::vector<std::unique_ptr<ChildProcess>> sims;
+  for (int i = 0; i < 3; ++i)
+    sims.push_back(std::make_unique<ChildProcess>(std::vector<std::string>{
+        BinPath("hvsim"), "--domain", domain_, "--duration", "0", "--realtime"}));
+  for (auto& sim : sims) ASSERT_TRUE(StderrShows(*sim, "default version 1: ")) << sim->Stderr();
+  // A push stores version 2: every simulator builds it beside its loop.
+  ASSERT_EQ(Hvctl({"push", "o1"}).exit_code, 0);
+  for (auto& sim : sims) EXPECT_TRUE(StderrShows(*sim, "rebuilt on version 2")) << sim->Stderr();
+  for (auto& sim : sims) {
+    sim->Signal(SIGINT);
+    ASSERT_EQ(sim->Wait(20), 0) << sim->Stderr();
+    std::istringstream out(sim->Stdout());
+    std::string line, last;
+    int objects = 0;
+    while (std::getline(out, line)) {
+      if (line.find("\"object\"") != std::string::npos) ++objects;
+      last = line;
+    }
+    const auto j = nlohmann::json::parse(last);
+    EXPECT_EQ(j["model"]["version"], 2);
+    EXPECT_EQ(j["model"]["rebuilds"], 1);
+    EXPECT_GE(objects, 2);
+    // Paced to the clock at 1 kHz (the misses are a benchmark's business).
+    EXPECT_NEAR(j["loop"]["rate_hz"].get<double>(), 1000.0, 50.0) << last;
+  }
+}
+
 TEST_F(DaemonTest, RawDataAndDeviceStatusArePublishedForWhoeverWantsThem) {
   StartDaemon();
   dds::Entity participant(dds_create_participant(std::stoi(domain_), nullptr, nullptr),

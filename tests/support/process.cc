@@ -83,10 +83,14 @@ CommandResult RunCommand(const std::vector<std::string>& argv, double timeout_s)
 }
 
 ChildProcess::ChildProcess(const std::vector<std::string>& argv) {
+  char out_tmpl[] = "/tmp/hv_child_out_XXXXXX";
   char err_tmpl[] = "/tmp/hv_child_err_XXXXXX";
+  const int out_fd = mkstemp(out_tmpl);
   const int err_fd = mkstemp(err_tmpl);
+  out_path_ = out_tmpl;
   err_path_ = err_tmpl;
-  pid_ = Spawn(argv, -1, err_fd);
+  pid_ = Spawn(argv, out_fd, err_fd);
+  close(out_fd);
   close(err_fd);
 }
 
@@ -95,6 +99,7 @@ ChildProcess::~ChildProcess() {
     kill(-pid_, SIGKILL);
     waitpid(pid_, &status_, 0);
   }
+  std::remove(out_path_.c_str());
   std::remove(err_path_.c_str());
 }
 
@@ -118,5 +123,6 @@ int ChildProcess::Wait(double timeout_s) {
 }
 
 std::string ChildProcess::Stderr() const { return Slurp(err_path_); }
+std::string ChildProcess::Stdout() const { return Slurp(out_path_); }
 
 }  // namespace hv::testing

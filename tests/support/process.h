@@ -35,12 +35,13 @@ class ChildProcess {
   /// The exit code once it exits within `timeout_s`; -1 otherwise.
   int Wait(double timeout_s);
   std::string Stderr() const;
+  std::string Stdout() const;
 
  private:
   int pid_ = -1;
   bool reaped_ = false;
   int status_ = 0;
-  std::string err_path_;
+  std::string out_path_, err_path_;
 };
 
 }  // namespace hv::testing
