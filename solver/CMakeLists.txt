@@ -7,7 +7,7 @@
 #   update the graph (hv_learn)
 add_subdirectory(core)
 
-add_library(hv_model model/model.cc model/model_json.cc model/model_dot.cc)
+add_library(hv_model model/model.cc model/model_json.cc model/model_dot.cc model/model_export.cc)
 target_link_libraries(hv_model PUBLIC hv_core)
 hv_project_target(hv_model)
 

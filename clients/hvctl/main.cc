@@ -21,6 +21,7 @@
 #include "server/dds/rpc_client.h"
 #include "solver/core/format_error.h"
 #include "solver/model/model_dot.h"
+#include "solver/model/model_export.h"
 #include "solver/model/model_json.h"
 
 namespace {
@@ -60,6 +61,13 @@ void ShowProgress(double f, const std::string& stage) {
   } else {
     std::fprintf(stderr, "%3.0f%% %s\n", 100 * f, stage.c_str());
   }
+}
+
+std::string Render(const hv::model::Model& m, const std::string& format) {
+  if (format == "dot") return hv::model::ModelToDot(m);
+  if (format == "urdf") return hv::model::ModelToUrdf(m);
+  if (format == "sdf") return hv::model::ModelToSdf(m);
+  return hv::model::ModelToJsonText(m);
 }
 
 std::vector<double> Numbers(const std::string& text) {
@@ -131,9 +139,16 @@ int main(int argc, char** argv) {
   std::int64_t version = 0;
   auto* model_get = model->add_subcommand("get", "print the latest (or a given) model of a scene");
   model_get->add_option("SCENE", model_scene, "scene (default: the daemon's current scene)");
-  model_get->add_option("--format", format, "json or dot")->check(CLI::IsMember({"json", "dot"}));
+  model_get->add_option("--format", format, "json, dot, urdf or sdf")
+      ->check(CLI::IsMember({"json", "dot", "urdf", "sdf"}));
   model_get->add_option("--version", version, "a stored version (default: the latest)")
       ->check(CLI::PositiveNumber);
+  std::string convert_format = "urdf";
+  auto* model_convert = model->add_subcommand(
+      "convert", "print an hv-model/1 file as json, dot, urdf or sdf (offline)");
+  model_convert->add_option("FILE", model_file, "model file")->required();
+  model_convert->add_option("--format", convert_format, "json, dot, urdf (default) or sdf")
+      ->check(CLI::IsMember({"json", "dot", "urdf", "sdf"}));
   auto* model_list = model->add_subcommand("list", "every stored scene and its latest version");
   auto* model_watch =
       model->add_subcommand("watch", "print each new model version as one JSON line");
@@ -176,6 +191,19 @@ int main(int argc, char** argv) {
   if (scene_default->parsed()) {
     std::cout << hv::scene::SceneToJsonText(hv::scene::DefaultScene());
     return kExitOk;
+  }
+  if (model_convert->parsed()) {
+    try {
+      const hv::model::Model m = hv::model::LoadModelFile(model_file);
+      std::cout << Render(m, convert_format);
+      return kExitOk;
+    } catch (const hv::FormatError& e) {
+      std::cerr << e.what() << "\n";
+      return kExitInvalid;
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "hvctl: " << model_file << ": " << e.what() << "\n";
+      return kExitInvalid;
+    }
   }
   if (model_check->parsed()) {
     return RunCheck([&](std::vector<std::string>* w) { hv::model::LoadModelFile(model_file, w); });
@@ -263,8 +291,7 @@ int main(int argc, char** argv) {
                   << (m.complete ? " complete" : " incomplete") << " (" << m.versions
                   << " stored)\n";
     } else if (model_get->parsed() && a.model) {
-      std::cout << (format == "dot" ? hv::model::ModelToDot(*a.model)
-                                    : hv::model::ModelToJsonText(*a.model));
+      std::cout << Render(*a.model, format);
     } else if (scene_load->parsed()) {
       std::cout << "scene " << a.scene << " loaded\n";
     } else if (cancel->parsed()) {

@@ -28,15 +28,16 @@
 
 #include "solver/core/constraint_type.h"
 #include "solver/model/model.h"
+#include "solver/model/physical_defaults.h"
 
 namespace hv::sim {
 
 struct SimDefaults {
   /// Mass when the model has none: volume x density (wood, cardboard).
-  double density_kg_m3 = 600.0;
+  double density_kg_m3 = model::kDefaultDensityKgM3;
   /// Friction with the parent when the model has neither `friction` nor a
   /// measured `friction_weight_n`.
-  double friction = 0.4;
+  double friction = model::kDefaultFriction;
 };
 
 /// The hand's coupling to the grasped object (virtual coupling).

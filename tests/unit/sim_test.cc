@@ -3,38 +3,24 @@
 // handles each kind of object and must feel what the real one would do.
 #include <cmath>
 #include <filesystem>
-#include <map>
 
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "clients/sim/haptic_loop.h"
 #include "clients/sim/haptic_script.h"
 #include "clients/sim/virtual_space.h"
-#include "devices/rig/emulated_rig.h"
 #include "devices/scene/scene_json.h"
-#include "server/jobs/explore_job.h"
 #include "solver/core/format_error.h"
+#include "tests/support/reference_models.h"
 
 namespace hv {
 namespace {
 
 namespace fs = std::filesystem;
 
-scene::Scene Reference(const std::string& name) {
-  return scene::LoadSceneFile((fs::path(HV_SHARED_DIR) / "scenes" / (name + ".json")).string());
-}
-
-// Each reference scene is explored once for the whole test program.
-const model::Model& Explored(const std::string& name) {
-  static std::map<std::string, model::Model> cache;
-  auto it = cache.find(name);
-  if (it != cache.end()) return it->second;
-  const scene::Scene s = Reference(name);
-  devices::EmulatedRig rig(s);
-  auto r = jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name);
-  EXPECT_TRUE(r.ok()) << r.error;
-  return cache[name] = r.ok() ? r.value->model : model::Model{};
-}
+scene::Scene Reference(const std::string& name) { return testing::ReferenceScene(name); }
+const model::Model& Explored(const std::string& name) { return testing::ExploredReference(name); }
 
 const model::Arc* ArcOfType(const model::Model& m, ConstraintType type) {
   for (const auto& a : m.arcs)
