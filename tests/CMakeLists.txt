@@ -33,7 +33,7 @@ add_dependencies(hvemu_test hvemu)
 # Benchmarks: programs that print figures, never timed assertions.
 find_package(octomap REQUIRED)
 add_executable(hvbench bench/hvbench.cc)
-target_link_libraries(hvbench PRIVATE hv_jobs hv_dds hv_test_support hv_physics hv_camera hv_devices hv_rig hv_scan ${OCTOMAP_LIBRARIES})
+target_link_libraries(hvbench PRIVATE hv_sim hv_jobs hv_dds hv_test_support hv_physics hv_camera hv_devices hv_rig hv_scan ${OCTOMAP_LIBRARIES})
 target_include_directories(hvbench SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_compile_definitions(hvbench PRIVATE HV_SHARED_DIR="${HV_SHARED_DIR}")
 hv_project_target(hvbench)

@@ -220,6 +220,7 @@ int main(int argc, char** argv) {
         {"rate_hz", stats.rate_hz},
         {"deadline_misses", stats.deadline_misses},
         {"realtime", realtime},
+        {"sched_fifo", stats.fifo},
         {"worst_late_ms", stats.worst_late_ms}}},
       {"model",
        {{"scene", space->scene()}, {"version", space->version()}, {"rebuilds", rebuilds}}}};

@@ -53,7 +53,7 @@ struct VirtualSpace::Impl {
   double step = 0.001;
   std::string scene;
   std::int64_t version = 0;
-  std::unique_ptr<st::SemiExplicitEulerIntegrator> integrator;
+  std::unique_ptr<st::Integrator> integrator;
 
   // The hand, read by the force element at each evaluation.
   int grasped = -1;
@@ -61,6 +61,9 @@ struct VirtualSpace::Impl {
   Coupling coupling;
   Eigen::Vector3d hand = Eigen::Vector3d::Zero(), hand_velocity = Eigen::Vector3d::Zero();
   mutable Eigen::Vector3d coupling_force = Eigen::Vector3d::Zero();
+  // CalcForces' per-body poses, velocities and wrenches (no allocation per step).
+  mutable std::vector<st::Transform> scratch_x;
+  mutable std::vector<st::SpatialVec> scratch_v, scratch_f;
 
   const st::MobilizedBody& Mobod(int i) const {
     return i < 0 ? matter.getGround() : bodies[i].mobod;
@@ -103,23 +106,43 @@ std::vector<Eigen::Vector2d> PatchesUnder(const Polygon2& outline_body) {
 
 void VirtualSpace::Impl::CalcForces(const st::State& s,
                                     st::Vector_<st::SpatialVec>& body_forces) const {
-  for (const SimBody& b : bodies) {
+  // Every pose and velocity once (Simbody's accessors cost more than the
+  // arithmetic), then the patch forces summed into one wrench per body.
+  const std::size_t n_bodies = bodies.size();
+  std::vector<st::Transform>& X = scratch_x;
+  std::vector<st::SpatialVec>&V = scratch_v, &F = scratch_f;
+  X.resize(n_bodies + 1);
+  V.resize(n_bodies + 1);
+  F.assign(n_bodies + 1, st::SpatialVec(st::Vec3(0), st::Vec3(0)));
+  for (std::size_t i = 0; i <= n_bodies; ++i) {
+    const st::MobilizedBody& mb = Mobod(i < n_bodies ? static_cast<int>(i) : -1);
+    X[i] = mb.getBodyTransform(s);
+    V[i] = mb.getBodyVelocity(s);
+  }
+  auto slot = [&](int i) { return i < 0 ? n_bodies : static_cast<std::size_t>(i); };
+  // Velocity of a world point moving with body k, and a force on it there.
+  auto velocity = [&](std::size_t k, const st::Vec3& p) {
+    return V[k][1] + V[k][0] % (p - X[k].p());
+  };
+  auto push = [&](std::size_t k, const st::Vec3& p, const st::Vec3& f) {
+    F[k][0] += (p - X[k].p()) % f;
+    F[k][1] += f;
+  };
+  for (std::size_t i = 0; i < n_bodies; ++i) {
+    const SimBody& b = bodies[i];
     if (b.info.type == ConstraintType::kFixed || b.info.type == ConstraintType::kUnknown) continue;
-    const st::MobilizedBody& parent = Mobod(b.parent);
+    const std::size_t pk = slot(b.parent);
     // The contact plane is the parent's top: the child's inboard frame.
-    const st::Transform X_GP = parent.getBodyTransform(s);
-    const st::Transform X_GB = b.mobod.getBodyTransform(s);
+    const st::Transform& X_GP = X[pk];
+    const st::Transform& X_GB = X[i];
     const st::Vec3 n = X_GP.R() * st::Vec3(0, 0, 1);
     const st::Vec3 plane_origin =
         X_GP *
         ToSimTK(b.origin - (b.parent < 0 ? Eigen::Vector3d::Zero() : bodies[b.parent].origin));
     const double patch_mass = b.info.mass_kg / b.patches.size();
     for (const auto& q : b.patches) {
-      const st::Vec3 station(q.x(), q.y(), 0.0);
-      const st::Vec3 p = X_GB * station;
-      const st::Vec3 v_child = b.mobod.findStationVelocityInGround(s, station);
-      const st::Vec3 v_parent = parent.findStationVelocityInGround(s, ~X_GP * p);
-      const st::Vec3 v = v_child - v_parent;
+      const st::Vec3 p = X_GB * st::Vec3(q.x(), q.y(), 0.0);
+      const st::Vec3 v = velocity(i, p) - velocity(pk, p);
       double normal = b.normal_n / b.patches.size();
       if (b.info.liftable) {
         // Penalty contact with the top: pushes only, lets go when lifted.
@@ -127,28 +150,31 @@ void VirtualSpace::Impl::CalcForces(const st::State& s,
         normal = depth > 0 ? b.rest_stiffness * depth - b.rest_damping * st::dot(v, n) : 0.0;
         normal = std::max(0.0, normal);
         if (normal == 0.0) continue;
-        b.mobod.applyForceToBodyPoint(s, station, normal * n, body_forces);
-        parent.applyForceToBodyPoint(s, ~X_GP * p, -normal * n, body_forces);
+        push(i, p, normal * n);
+        push(pk, p, -normal * n);
       }
       const Eigen::Vector3d v_t = ToEigen(v - st::dot(v, n) * n);
-      const Eigen::Vector3d f =
-          physics::RegularisedFriction(b.info.friction * normal, v_t, patch_mass, step);
-      b.mobod.applyForceToBodyPoint(s, station, ToSimTK(f), body_forces);
-      parent.applyForceToBodyPoint(s, ~X_GP * p, ToSimTK(-f), body_forces);
+      const st::Vec3 f =
+          ToSimTK(physics::RegularisedFriction(b.info.friction * normal, v_t, patch_mass, step));
+      push(i, p, f);
+      push(pk, p, -f);
     }
   }
   coupling_force.setZero();
   if (grasped >= 0) {
-    const st::MobilizedBody& g = bodies[grasped].mobod;
-    const Eigen::Vector3d p = ToEigen(g.findStationLocationInGround(s, grasp_station));
-    const Eigen::Vector3d v = ToEigen(g.findStationVelocityInGround(s, grasp_station));
-    coupling_force =
-        coupling.stiffness_n_m * (hand - p) + coupling.damping_ns_m * (hand_velocity - v);
-    g.applyForceToBodyPoint(s, grasp_station, ToSimTK(coupling_force), body_forces);
+    const std::size_t g = static_cast<std::size_t>(grasped);
+    const st::Vec3 p = X[g] * grasp_station;
+    coupling_force = coupling.stiffness_n_m * (hand - ToEigen(p)) +
+                     coupling.damping_ns_m * (hand_velocity - ToEigen(velocity(g, p)));
+    push(g, p, ToSimTK(coupling_force));
   }
+  for (std::size_t i = 0; i < n_bodies; ++i)
+    body_forces[bodies[i].mobod.getMobilizedBodyIndex()] += F[i];
+  // (What acts on the floor goes nowhere: Ground does not move.)
 }
 
-VirtualSpace::VirtualSpace(const model::Model& m, double step_s, const SimDefaults& d)
+VirtualSpace::VirtualSpace(const model::Model& m, double step_s, const SimDefaults& d,
+                           Integrator integrator)
     : impl_(std::make_unique<Impl>()) {
   Impl& x = *impl_;
   if (!(step_s > 0 && step_s <= 0.001))
@@ -307,7 +333,12 @@ VirtualSpace::VirtualSpace(const model::Model& m, double step_s, const SimDefaul
   // weight), so that a hand closing on it does not hold up part of it.
   for (const auto& b : x.bodies)
     if (b.info.liftable) b.mobod.setQToFitTranslation(state, st::Vec3(0, 0, -kRestSinkM));
-  x.integrator = std::make_unique<st::SemiExplicitEulerIntegrator>(x.system, step_s);
+  if (integrator == Integrator::kRungeKuttaMerson) {
+    x.integrator = std::make_unique<st::RungeKuttaMersonIntegrator>(x.system);
+    x.integrator->setAccuracy(1e-4);
+  } else {
+    x.integrator = std::make_unique<st::SemiExplicitEulerIntegrator>(x.system, step_s);
+  }
   x.integrator->initialize(state);
   for (const auto& b : x.bodies) x.infos.push_back(b.info);
 }

@@ -40,6 +40,12 @@ struct SimDefaults {
   double friction = model::kDefaultFriction;
 };
 
+/// Semi-explicit Euler at a fixed step is the default: one step per haptic
+/// tick, its cost the same every tick, and stable at 1 ms for every stiffness
+/// here (stops, resting contact, the coupling). Runge-Kutta-Merson with error
+/// control (accuracy 1e-4) is there to compare against (hvbench sim).
+enum class Integrator { kSemiExplicitEuler, kRungeKuttaMerson };
+
 /// The hand's coupling to the grasped object (virtual coupling).
 struct Coupling {
   double stiffness_n_m = 500.0;
@@ -68,7 +74,8 @@ class VirtualSpace {
   /// @throws std::invalid_argument naming the node when the model cannot be
   ///         simulated (an object without a support arc, a cycle, a
   ///         degenerate footprint).
-  VirtualSpace(const model::Model& model, double step_s = 0.001, const SimDefaults& defaults = {});
+  VirtualSpace(const model::Model& model, double step_s = 0.001, const SimDefaults& defaults = {},
+               Integrator integrator = Integrator::kSemiExplicitEuler);
   ~VirtualSpace();
   VirtualSpace(const VirtualSpace&) = delete;
   VirtualSpace& operator=(const VirtualSpace&) = delete;

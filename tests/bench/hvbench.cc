@@ -10,7 +10,10 @@
 //                              ddsperf's ping-pong in the same run (goal: ratio <= 2)
 //   hvbench fanout [--quick]   the delay until 8 subscriber processes all have a new
 //                              version of the explored desk model (goal: p99 < 10 ms)
-// A later stage adds sim.
+//   hvbench sim [--quick]      the virtual space of the explored desk with a hand dragging an
+//                              object: steps per second against the 1 kHz haptic rate (goal
+//                              >= 20), beside Runge-Kutta-Merson at 1e-4, and the deadline
+//                              misses of a real-time run (60 s; goal < 0.1%)
 
 #include <algorithm>
 #include <csignal>
@@ -40,6 +43,9 @@
 #include "server/dds/model_codec.h"
 #include "server/dds/rpc_client.h"
 #include "server/dds/service_topics.h"
+#include "clients/sim/haptic_loop.h"
+#include "clients/sim/haptic_script.h"
+#include "clients/sim/virtual_space.h"
 #include "server/jobs/explore_job.h"
 #include "solver/carve/volume.h"
 #include "solver/model/model_json.h"
@@ -396,9 +402,61 @@ int Fanout(bool quick) {
 
 }  // namespace
 
+int Sim(bool quick) {
+  const hv::scene::Scene scene = Desk();
+  hv::devices::EmulatedRig rig(scene);
+  const auto explored =
+      hv::jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, scene.name);
+  if (!explored.ok()) throw std::runtime_error(explored.error);
+  const hv::model::Model& m = explored.value->model;
+  // The hand drags a free object to and fro, 10 cm every 2.5 s, at half its height.
+  const hv::model::Node* held = nullptr;
+  for (const auto& a : m.arcs)
+    if (a.kind == hv::model::ArcKind::kSupport && a.constraint.type == hv::ConstraintType::kFree)
+      held = m.FindNode(a.child);
+  if (!held) throw std::runtime_error("the explored desk has no free object");
+  const Eigen::Vector3d at(held->centroid.x(), held->centroid.y(),
+                           0.5 * (held->bbox_min.z() + held->top_height));
+  hv::sim::HapticScript script;
+  script.grasp_at = at;
+  for (int k = 0; k <= 100; ++k)
+    script.path.push_back({2.5 * k, at + Eigen::Vector3d(k % 2 ? 0.1 : 0.0, 0, 0)});
+  auto run = [&](hv::sim::Integrator integrator, const hv::sim::LoopOptions& o) {
+    hv::sim::VirtualSpace space(m, 0.001, {}, integrator);
+    hv::sim::ScriptedHand hand(script);
+    space.Grasp(script.grasp_at, {script.stiffness_n_m, script.damping_ns_m});
+    const auto stats = hv::sim::RunLoop(o, [&](std::int64_t, double t) {
+      hand.Render(-space.Step(hand.Position(t), hand.Velocity(t)));
+      return true;
+    });
+    return std::make_pair(stats, space.bodies().size());
+  };
+  hv::sim::LoopOptions fast;
+  fast.duration_s = quick ? 5.0 : 30.0;
+  const auto [euler, bodies] = run(hv::sim::Integrator::kSemiExplicitEuler, fast);
+  hv::sim::LoopOptions fast_rkm;
+  fast_rkm.duration_s = quick ? 0.5 : 3.0;
+  const auto rkm = run(hv::sim::Integrator::kRungeKuttaMerson, fast_rkm).first;
+  hv::sim::LoopOptions realtime;
+  realtime.realtime = true;
+  realtime.duration_s = quick ? 5.0 : 60.0;
+  const auto rt = run(hv::sim::Integrator::kSemiExplicitEuler, realtime).first;
+  std::printf("sim_bodies=%zu\nsim_held=%s\n", bodies, held->id.c_str());
+  std::printf("sim_semi_explicit_euler_1ms_steps_per_s=%.0f\n", euler.rate_hz);
+  std::printf("sim_rkm_1e-4_steps_per_s=%.0f\n", rkm.rate_hz);
+  std::printf("sim_realtime_s=%.0f\nsim_realtime_steps=%lld\nsim_realtime_rate_hz=%.1f\n",
+              realtime.duration_s, static_cast<long long>(rt.steps), rt.rate_hz);
+  std::printf("sim_realtime_sched_fifo=%d\n", rt.fifo ? 1 : 0);
+  std::printf("sim_deadline_misses=%lld\nsim_deadline_miss_pct=%.3f\nsim_worst_late_ms=%.2f\n",
+              static_cast<long long>(rt.deadline_misses),
+              100.0 * rt.deadline_misses / std::max<std::int64_t>(1, rt.steps), rt.worst_late_ms);
+  std::printf("sim_vs_haptic_rate=%.1f\n", euler.rate_hz / 1000.0);
+  return 0;
+}
+
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: hvbench capture|push|carve|explore|rpc|fanout [--quick]\n");
+    std::fprintf(stderr, "usage: hvbench capture|push|carve|explore|rpc|fanout|sim [--quick]\n");
     return 2;
   }
   const std::string what = argv[1];
@@ -410,12 +468,13 @@ int main(int argc, char** argv) {
     if (what == "explore") return Explore(quick);
     if (what == "rpc") return Rpc(quick);
     if (what == "fanout") return Fanout(quick);
+    if (what == "sim") return Sim(quick);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hvbench: %s\n", e.what());
     return 1;
   }
   std::fprintf(stderr,
-               "hvbench: unknown benchmark \"%s\" (capture, push, carve, explore, rpc, fanout)\n",
+               "hvbench: unknown benchmark \"%s\" (capture, push, carve, explore, rpc, fanout, sim)\n",
                what.c_str());
   return 2;
 }
