@@ -86,6 +86,11 @@ int main(int argc, char** argv) {
   app.add_option("--rate", rate, "haptic loop rate, Hz")->check(CLI::Range(100.0, 20000.0));
   app.add_option("--wait", wait_s, "seconds to wait for the first model")
       ->check(CLI::NonNegativeNumber);
+  double spin_us = hv::sim::LoopOptions{}.spin_us;
+  app.add_option("--spin-us", spin_us,
+                 "real time: spin this long before each tick instead of sleeping (a period or "
+                 "more: never sleep, one core busy; fewer misses on virtual machines)")
+      ->check(CLI::Range(0.0, 1.0e6));
   auto* rt = app.add_flag("--realtime", realtime, "pace the loop to the wall clock");
   app.add_flag("--fast", fast, "run as fast as it can (the default)")->excludes(rt);
   try {
@@ -181,6 +186,7 @@ int main(int argc, char** argv) {
   hv::sim::LoopOptions options;
   options.rate_hz = rate;
   options.realtime = realtime;
+  options.spin_us = spin_us;
   options.duration_s = duration > 0 ? duration : 1e9;
   const hv::sim::LoopStats stats = hv::sim::RunLoop(
       options,

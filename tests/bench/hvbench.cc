@@ -33,6 +33,9 @@
 
 #include <octomap/octomap.h>
 
+#include "clients/sim/haptic_loop.h"
+#include "clients/sim/haptic_script.h"
+#include "clients/sim/virtual_space.h"
 #include "devices/camera/camera.h"
 #include "devices/physics/tabletop_physics.h"
 #include "devices/range_sensor/range_sensor.h"
@@ -43,9 +46,6 @@
 #include "server/dds/model_codec.h"
 #include "server/dds/rpc_client.h"
 #include "server/dds/service_topics.h"
-#include "clients/sim/haptic_loop.h"
-#include "clients/sim/haptic_script.h"
-#include "clients/sim/virtual_space.h"
 #include "server/jobs/explore_job.h"
 #include "solver/carve/volume.h"
 #include "solver/model/model_json.h"
@@ -437,10 +437,18 @@ int Sim(bool quick) {
   hv::sim::LoopOptions fast_rkm;
   fast_rkm.duration_s = quick ? 0.5 : 3.0;
   const auto rkm = run(hv::sim::Integrator::kRungeKuttaMerson, fast_rkm).first;
+  // Real time as a haptic station runs it, on a core of its own: sleep at most
+  // 100 us per tick and spin the rest (a virtual CPU that halts wakes late).
   hv::sim::LoopOptions realtime;
   realtime.realtime = true;
+  realtime.spin_us = 900;
   realtime.duration_s = quick ? 5.0 : 60.0;
   const auto rt = run(hv::sim::Integrator::kSemiExplicitEuler, realtime).first;
+  // And as hvsim does by default, sharing its core: sleep until 150 us before.
+  hv::sim::LoopOptions shared = realtime;
+  shared.spin_us = hv::sim::LoopOptions{}.spin_us;
+  shared.duration_s = quick ? 2.0 : 20.0;
+  const auto rt_shared = run(hv::sim::Integrator::kSemiExplicitEuler, shared).first;
   std::printf("sim_bodies=%zu\nsim_held=%s\n", bodies, held->id.c_str());
   std::printf("sim_semi_explicit_euler_1ms_steps_per_s=%.0f\n", euler.rate_hz);
   std::printf("sim_rkm_1e-4_steps_per_s=%.0f\n", rkm.rate_hz);
@@ -450,6 +458,12 @@ int Sim(bool quick) {
   std::printf("sim_deadline_misses=%lld\nsim_deadline_miss_pct=%.3f\nsim_worst_late_ms=%.2f\n",
               static_cast<long long>(rt.deadline_misses),
               100.0 * rt.deadline_misses / std::max<std::int64_t>(1, rt.steps), rt.worst_late_ms);
+  std::printf(
+      "sim_shared_core_realtime_s=%.0f\nsim_shared_core_deadline_miss_pct=%.3f\n"
+      "sim_shared_core_worst_late_ms=%.2f\n",
+      shared.duration_s,
+      100.0 * rt_shared.deadline_misses / std::max<std::int64_t>(1, rt_shared.steps),
+      rt_shared.worst_late_ms);
   std::printf("sim_vs_haptic_rate=%.1f\n", euler.rate_hz / 1000.0);
   return 0;
 }
@@ -473,8 +487,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "hvbench: %s\n", e.what());
     return 1;
   }
-  std::fprintf(stderr,
-               "hvbench: unknown benchmark \"%s\" (capture, push, carve, explore, rpc, fanout, sim)\n",
-               what.c_str());
+  std::fprintf(
+      stderr,
+      "hvbench: unknown benchmark \"%s\" (capture, push, carve, explore, rpc, fanout, sim)\n",
+      what.c_str());
   return 2;
 }
