@@ -238,6 +238,31 @@ TEST_F(DaemonTest, CtrlCOnHvctlCancelsItsJobAndHvctlCancelStopsAnyJob) {
   EXPECT_GE(lines, 5);
 }
 
+TEST_F(DaemonTest, SigkillDuringAJobLosesNoVersionAndItsWaitingClientHearsItWasInterrupted) {
+  StartDaemon();
+  ASSERT_EQ(Hvctl({"scan"}).exit_code, 0);
+  const auto before = Hvctl({"model", "get", "--version", "1"});
+  ASSERT_EQ(before.exit_code, 0);
+  ChildProcess explore({BinPath("hvctl"), "--domain", domain_, "--timeout", "30", "explore"});
+  ASSERT_TRUE(StateShows([&] { return Hvctl({"status"}); }, "busy: explore"));
+  daemon_->Signal(SIGKILL);
+  daemon_->Wait(10);
+  // A new daemon on the same store: the waiting client gets an error reply,
+  // not a hang, and every stored version is intact.
+  StartDaemon();
+  EXPECT_EQ(explore.Wait(40), 1) << explore.Stderr();
+  EXPECT_NE(explore.Stderr().find("failed: interrupted: hvd stopped while this explore ran"),
+            std::string::npos)
+      << explore.Stderr();
+  EXPECT_EQ(Hvctl({"model", "list"}).out, "default version 1 incomplete (1 stored)\n");
+  EXPECT_EQ(Hvctl({"model", "get", "--version", "1"}).out, before.out);
+  EXPECT_NE(Hvctl({"status"}).out.find("interrupted before this start: explore for hvctl-"),
+            std::string::npos);
+  // The daemon serves on: a new job runs and is stored as the next version.
+  EXPECT_EQ(Hvctl({"scan"}).exit_code, 0);
+  EXPECT_EQ(Hvctl({"model", "list"}).out, "default version 2 incomplete (2 stored)\n");
+}
+
 // Waits until `text` shows in a process's stderr (about 20 s at most).
 bool StderrShows(const ChildProcess& p, const std::string& text) {
   for (int i = 0; i < 1000; ++i) {

@@ -51,10 +51,31 @@ RpcClient::RpcClient(int domain, const std::string& config) : impl_(std::make_un
     c.domain = Entity(dds_create_domain(domain, config.c_str()), "dds_create_domain");
   c.participant =
       Entity(dds_create_participant(domain, nullptr, nullptr), "dds_create_participant");
+  // Unique enough: host process and a random tag (a participant GUID would do too).
+  std::random_device rd;
+  requester_ = "hvctl-" + std::to_string(::getpid()) + "-" + std::to_string(rd());
   const dds_entity_t p = c.participant.get();
   c.request_topic = CreateTopic(p, Channel::kRequest);
   c.reply_topic = CreateTopic(p, Channel::kReply);
   c.progress_topic = CreateTopic(p, Channel::kProgress);
+  // Every client sees every reply and progress sample on the wire; only this
+  // requester's may enter the readers' histories. Without the filter, with
+  // many busy clients, others' replies pushed ours out of the KEEP_LAST
+  // history before we took it (hvbench load: 6 of 20 000 lost).
+  dds_set_topic_filter_and_arg(
+      c.reply_topic.get(),
+      [](const void* sample, void* arg) {
+        const char* who = static_cast<const hv_msg_Reply*>(sample)->id.requester;
+        return who && *static_cast<const std::string*>(arg) == who;
+      },
+      &requester_);
+  dds_set_topic_filter_and_arg(
+      c.progress_topic.get(),
+      [](const void* sample, void* arg) {
+        const char* who = static_cast<const hv_msg_Progress*>(sample)->id.requester;
+        return who && *static_cast<const std::string*>(arg) == who;
+      },
+      &requester_);
   c.request_writer = CreateWriter(p, c.request_topic, Channel::kRequest);
   c.reply_reader = CreateReader(p, c.reply_topic, Channel::kReply);
   c.progress_reader = CreateReader(p, c.progress_topic, Channel::kProgress);
@@ -70,12 +91,10 @@ RpcClient::RpcClient(int domain, const std::string& config) : impl_(std::make_un
                                  "dds_create_readcondition"),
                            1),
         "dds_waitset_attach");
-  // Unique enough: host process and a random tag (a participant GUID would do too).
-  std::random_device rd;
-  requester_ = "hvctl-" + std::to_string(::getpid()) + "-" + std::to_string(rd());
 }
 
-RpcClient::~RpcClient() = default;
+// The readers' filters point at requester_: they go first.
+RpcClient::~RpcClient() { impl_.reset(); }
 
 Answer RpcClient::Send(const Call& call, std::chrono::milliseconds timeout, bool patient,
                        const std::function<void(double, const std::string&)>& on_progress,

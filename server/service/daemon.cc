@@ -124,9 +124,12 @@ struct Daemon::Impl {
   std::deque<Job> queue;
   bool stopping = false;
   std::atomic<bool> cancel{false};
-  std::optional<Job> running;  // for status, cancel and heartbeats
-  std::string job;             // running->Label(), or empty
-  double last_fraction = 0.0;  // the running job's last progress, repeated as a heartbeat
+  std::optional<Job> running;                    // for status, cancel and heartbeats
+  std::string job;                               // running->Label(), or empty
+  hv_msg_ReplyCode last_code = hv_msg_REPLY_OK;  // how the running job ended, for the journal
+  std::string last_message;
+  std::string interrupted_note;  // jobs a killed predecessor left running, for status
+  double last_fraction = 0.0;    // the running job's last progress, repeated as a heartbeat
   std::string last_stage;
   // What was learned on the current scene so far (the last scan or explore,
   // and the pushes since): single pushes add to it.
@@ -216,6 +219,21 @@ Daemon::Daemon(const DaemonOptions& o) : impl_(std::make_unique<Impl>()) {
     auto m = d.store->Get(s.scene);
     if (m.ok() && *m.value) d.Publish(**m.value);
   }
+  // Jobs a killed daemon left running: their clients, if still waiting, get
+  // an error reply now (replies are TRANSIENT_LOCAL), and status tells.
+  auto interrupted = d.store->TakeInterrupted();
+  if (!interrupted.ok()) throw std::runtime_error(interrupted.error);
+  for (const auto& j : *interrupted.value) {
+    const hv_msg_RequestId id{const_cast<char*>(j.requester.c_str()), j.number};
+    ReplyMsg r(id, hv_msg_REPLY_FAILED,
+               "interrupted: hvd stopped while this " + j.op +
+                   " ran (killed or crashed); nothing of it was stored");
+    d.Send(r);
+    spdlog::warn("{}#{} {} was interrupted: hvd stopped while it ran", j.requester, j.number, j.op);
+    d.interrupted_note += (d.interrupted_note.empty() ? "" : ", ") + j.op + " for " + j.requester;
+  }
+  if (!d.interrupted_note.empty())
+    d.interrupted_note = "; interrupted before this start: " + d.interrupted_note;
   d.worker = std::thread([&d] { d.WorkLoop(); });  // last: nothing below may throw
   spdlog::info("serving on domain {}: scene \"{}\", store {} ({} scenes stored)", o.domain,
                d.scene.name, o.store_path, list.value->size());
@@ -233,6 +251,7 @@ void Daemon::Impl::Answer(const hv_msg_Request& q) {
         std::lock_guard<std::mutex> lock(mutex);
         std::string state = running ? "busy: " + job : "idle";
         if (!queue.empty()) state += "; " + std::to_string(queue.size()) + " queued";
+        state += interrupted_note;
         r.Set(&r.msg.state, state);
         r.Set(&r.msg.scene, scene.name);
         Send(r);
@@ -414,8 +433,28 @@ void Daemon::Impl::WorkLoop() {
     cancel = false;
     last_fraction = 0.0;
     last_stage = "started";
+    last_code = hv_msg_REPLY_FAILED;
+    last_message = "ended without a reply";
     lock.unlock();
+    // The journal: a job found "running" at the next start was interrupted.
+    std::optional<std::int64_t> row;
+    {
+      std::lock_guard<std::mutex> store_lock(store_mutex);
+      auto started = store->JobStarted(running->requester, running->number, OpName(running->op));
+      if (started.ok())
+        row = *started.value;
+      else
+        spdlog::warn("job journal: {}", started.error);
+    }
     RunJob(*running);
+    if (row) {
+      const char* state = last_code == hv_msg_REPLY_OK          ? "done"
+                          : last_code == hv_msg_REPLY_CANCELLED ? "cancelled"
+                                                                : "failed";
+      std::lock_guard<std::mutex> store_lock(store_mutex);
+      auto ended = store->JobEnded(*row, state, last_message);
+      if (!ended.ok()) spdlog::warn("job journal: {}", ended.error);
+    }
     lock.lock();
     running.reset();
     job.clear();
@@ -467,6 +506,8 @@ void Daemon::Impl::RunJob(const Job& j) {
     ReplyMsg r(id, code, message);
     if (m) r.SetModel(*m);
     Send(r);
+    last_code = code;
+    last_message = message;
     spdlog::info("{}#{} {}: {}", Str(id.requester), id.number, OpName(op),
                  code == hv_msg_REPLY_OK ? "done" : message);
   };
@@ -480,6 +521,7 @@ void Daemon::Impl::RunJob(const Job& j) {
       ReplyMsg r(id, hv_msg_REPLY_OK, "");
       r.Set(&r.msg.scene, scene.name);
       Send(r);
+      last_code = hv_msg_REPLY_OK;
       spdlog::info("scene \"{}\" loaded from {}", scene.name, argument);
       return;
     }

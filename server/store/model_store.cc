@@ -66,7 +66,11 @@ Result<std::unique_ptr<ModelStore>> ModelStore::Open(const std::string& path) {
       "CREATE TABLE IF NOT EXISTS models ("
       "  scene TEXT NOT NULL, version INTEGER NOT NULL, complete INTEGER NOT NULL,"
       "  json TEXT NOT NULL, stored_unix_s INTEGER NOT NULL DEFAULT (strftime('%s','now')),"
-      "  PRIMARY KEY (scene, version));";
+      "  PRIMARY KEY (scene, version));"
+      "CREATE TABLE IF NOT EXISTS jobs ("
+      "  row INTEGER PRIMARY KEY AUTOINCREMENT, requester TEXT NOT NULL, number INTEGER NOT NULL,"
+      "  op TEXT NOT NULL, state TEXT NOT NULL, message TEXT NOT NULL DEFAULT '',"
+      "  started_unix_s INTEGER NOT NULL DEFAULT (strftime('%s','now')), ended_unix_s INTEGER);";
   if (sqlite3_exec(db, schema, nullptr, nullptr, &err) != SQLITE_OK) {
     const std::string why = err ? err : "unknown error";
     sqlite3_free(err);
@@ -142,6 +146,61 @@ Result<std::vector<ModelSummary>> ModelStore::List() {
                    sqlite3_column_int(q.get(), 2) != 0, sqlite3_column_int64(q.get(), 3)});
   }
   if (rc != SQLITE_DONE) return R::Fail("store: " + q.error());
+  return R::Ok(std::move(out));
+}
+
+Result<std::int64_t> ModelStore::JobStarted(const std::string& requester, std::int64_t number,
+                                            const std::string& op) {
+  using R = Result<std::int64_t>;
+  Statement q(db_, "INSERT INTO jobs (requester, number, op, state) VALUES (?, ?, ?, 'running')");
+  if (!q) return R::Fail("store: " + q.error());
+  sqlite3_bind_text(q.get(), 1, requester.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_int64(q.get(), 2, number);
+  sqlite3_bind_text(q.get(), 3, op.c_str(), -1, SQLITE_TRANSIENT);
+  if (sqlite3_step(q.get()) != SQLITE_DONE) return R::Fail("store: " + q.error());
+  return R::Ok(sqlite3_last_insert_rowid(db_));
+}
+
+Result<bool> ModelStore::JobEnded(std::int64_t row, const std::string& state,
+                                  const std::string& message) {
+  using R = Result<bool>;
+  Statement q(db_,
+              "UPDATE jobs SET state = ?, message = ?, ended_unix_s = strftime('%s','now') "
+              "WHERE row = ?");
+  if (!q) return R::Fail("store: " + q.error());
+  sqlite3_bind_text(q.get(), 1, state.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_text(q.get(), 2, message.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_int64(q.get(), 3, row);
+  if (sqlite3_step(q.get()) != SQLITE_DONE) return R::Fail("store: " + q.error());
+  return R::Ok(sqlite3_changes(db_) == 1);
+}
+
+Result<std::vector<JobRecord>> ModelStore::TakeInterrupted() {
+  using R = Result<std::vector<JobRecord>>;
+  std::vector<JobRecord> out;
+  {
+    Statement q(db_,
+                "SELECT row, requester, number, op, started_unix_s FROM jobs "
+                "WHERE state = 'running' ORDER BY row");
+    if (!q) return R::Fail("store: " + q.error());
+    int rc;
+    while ((rc = sqlite3_step(q.get())) == SQLITE_ROW) {
+      JobRecord j;
+      j.row = sqlite3_column_int64(q.get(), 0);
+      j.requester = Text(q.get(), 1);
+      j.number = sqlite3_column_int64(q.get(), 2);
+      j.op = Text(q.get(), 3);
+      j.state = "interrupted";
+      j.message = "hvd stopped while it ran (killed or crashed)";
+      j.started_unix_s = sqlite3_column_int64(q.get(), 4);
+      out.push_back(j);
+    }
+    if (rc != SQLITE_DONE) return R::Fail("store: " + q.error());
+  }
+  for (const auto& j : out) {
+    auto ended = JobEnded(j.row, j.state, j.message);
+    if (!ended.ok()) return R::Fail(ended.error);
+  }
   return R::Ok(std::move(out));
 }
 

@@ -24,6 +24,19 @@ struct ModelSummary {
   std::int64_t versions = 0;
 };
 
+/// A device job as the journal keeps it: written when it starts and when it
+/// ends, so that a daemon killed in between finds it "running" at its next
+/// start and reports it as interrupted.
+struct JobRecord {
+  std::int64_t row = 0;
+  std::string requester;
+  std::int64_t number = 0;
+  std::string op;
+  std::string state;  ///< running, done, failed, cancelled, interrupted
+  std::string message;
+  std::int64_t started_unix_s = 0;
+};
+
 class ModelStore {
  public:
   /// Opens or creates the store at `path` (its folder is created).
@@ -39,6 +52,14 @@ class ModelStore {
   /// A stored row that no longer parses is a failure with the reason.
   Result<std::optional<model::Model>> Get(const std::string& scene, std::int64_t version = 0);
   Result<std::vector<ModelSummary>> List();
+
+  /// The job journal. JobStarted returns the row to pass to JobEnded.
+  Result<std::int64_t> JobStarted(const std::string& requester, std::int64_t number,
+                                  const std::string& op);
+  Result<bool> JobEnded(std::int64_t row, const std::string& state, const std::string& message);
+  /// Jobs still marked running (their daemon died): marks them interrupted
+  /// and returns them. Called once at start.
+  Result<std::vector<JobRecord>> TakeInterrupted();
   const std::string& path() const { return path_; }
 
  private:

@@ -10,12 +10,16 @@
 //                              ddsperf's ping-pong in the same run (goal: ratio <= 2)
 //   hvbench fanout [--quick]   the delay until 8 subscriber processes all have a new
 //                              version of the explored desk model (goal: p99 < 10 ms)
+//   hvbench load [--quick]     8 clients sending status, model list and model get to a real
+//                              hvd while it explores desk.json: no reply lost, latency p50 and
+//                              p99 per half of the run, the daemon's memory over the run
 //   hvbench sim [--quick]      the virtual space of the explored desk with a hand dragging an
 //                              object: steps per second against the 1 kHz haptic rate (goal
 //                              >= 20), beside Runge-Kutta-Merson at 1e-4, and the deadline
 //                              misses of a real-time run (60 s; goal < 0.1%)
 
 #include <algorithm>
+#include <atomic>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -61,6 +65,7 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
 }
 
 double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
   return v[static_cast<std::size_t>(p * (v.size() - 1))];
 }
@@ -402,6 +407,119 @@ int Fanout(bool quick) {
 
 }  // namespace
 
+// Resident memory of a process, MB (/proc/PID/status VmRSS).
+double RssMb(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return 0.0;
+}
+
+int Load(bool quick) {
+  setenv("CYCLONEDDS_URI", hv::dds::LoopbackConfigXml().c_str(), 1);
+  const int domain = 200 + (::getpid() + 13) % 30;
+  const auto store = std::filesystem::temp_directory_path() /
+                     ("hvbench_load_" + std::to_string(::getpid()) + ".sqlite");
+  const std::string scene = std::string(HV_SHARED_DIR) + "/scenes/desk.json";
+  hv::testing::ChildProcess hvd({hv::testing::BinPath("hvd"), "--domain", std::to_string(domain),
+                                 "--store", store.string(), "--scene", scene, "--log-level",
+                                 "warn"});
+  const pid_t hvd_pid = hvd.pid();
+  {
+    hv::dds::RpcClient probe(domain);
+    if (probe.Send({}, std::chrono::seconds(20)).code != hv::dds::Code::kOk) {
+      std::fprintf(stderr, "hvbench load: hvd did not answer\n");
+      return 1;
+    }
+  }
+  const int clients = 8, at_least = quick ? 100 : 500;
+  const int explores = quick ? 1 : 6;
+  std::vector<double> rss_after;  // the daemon's memory after each explore
+  std::atomic<bool> exploring{true};
+  std::vector<double> rss;
+  std::atomic<bool> sampling{true};
+  std::thread sampler([&] {
+    while (sampling) {
+      rss.push_back(RssMb(hvd_pid));
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  });
+  double explore_s = 0;
+  int explores_ok = 0;
+  std::thread explorer([&] {
+    hv::dds::RpcClient c(domain);
+    hv::dds::Call call;
+    call.op = hv::dds::Op::kExplore;
+    const auto t0 = Clock::now();
+    for (int i = 0; i < explores; ++i) {
+      if (c.Send(call, std::chrono::seconds(30), true).code == hv::dds::Code::kOk) ++explores_ok;
+      rss_after.push_back(RssMb(hvd_pid));
+    }
+    explore_s = Seconds(t0, Clock::now());
+    exploring = false;
+  });
+  struct Tally {
+    std::vector<std::pair<double, double>> us;  // (time since start, latency)
+    int sent = 0, answered = 0;
+  };
+  std::vector<Tally> tallies(clients);
+  const auto start = Clock::now();
+  std::vector<std::thread> threads;
+  for (int k = 0; k < clients; ++k) {
+    threads.emplace_back([&, k] {
+      hv::dds::RpcClient c(domain);
+      Tally& t = tallies[k];
+      for (int i = 0; exploring || i < at_least; ++i) {
+        hv::dds::Call call;
+        call.op = i % 3 == 0   ? hv::dds::Op::kStatus
+                  : i % 3 == 1 ? hv::dds::Op::kModelList
+                               : hv::dds::Op::kModelGet;
+        const auto t0 = Clock::now();
+        const auto a = c.Send(call, std::chrono::seconds(5));
+        ++t.sent;
+        // A model get before the first model is stored is a NOT_FOUND: still an answer.
+        if (a.code == hv::dds::Code::kOk || a.code == hv::dds::Code::kNotFound) ++t.answered;
+        t.us.push_back({Seconds(start, t0), 1e6 * Seconds(t0, Clock::now())});
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  explorer.join();
+  const double run_s = Seconds(start, Clock::now());
+  sampling = false;
+  sampler.join();
+  hvd.Signal(SIGTERM);
+  hvd.Wait(10);
+  std::filesystem::remove(store);
+  std::vector<double> all, first, second;
+  int sent = 0, answered = 0;
+  for (const auto& t : tallies) {
+    sent += t.sent;
+    answered += t.answered;
+    for (const auto& [at, us] : t.us) {
+      all.push_back(us);
+      (at < run_s / 2 ? first : second).push_back(us);
+    }
+  }
+  std::printf("load_clients=%d\nload_explores=%d\nload_explores_ok=%d\nload_explore_s=%.2f\n",
+              clients, explores, explores_ok, explore_s);
+  std::printf("load_requests=%d\nload_answered=%d\nload_lost=%d\nload_requests_per_s=%.0f\n", sent,
+              answered, sent - answered, sent / run_s);
+  std::printf("load_p50_us=%.1f\nload_p99_first_half_us=%.1f\nload_p99_second_half_us=%.1f\n",
+              Percentile(all, 0.5), Percentile(first, 0.99), Percentile(second, 0.99));
+  std::printf(
+      "load_daemon_rss_mb_start=%.1f\nload_daemon_rss_mb_peak=%.1f\n"
+      "load_daemon_rss_mb_end=%.1f\n",
+      rss.empty() ? 0.0 : rss.front(),
+      rss.empty() ? 0.0 : *std::max_element(rss.begin(), rss.end()),
+      rss.empty() ? 0.0 : rss.back());
+  std::printf("load_daemon_rss_mb_after_each_explore=");
+  for (std::size_t i = 0; i < rss_after.size(); ++i)
+    std::printf("%s%.1f", i ? "," : "", rss_after[i]);
+  std::printf("\nload_p99_us=%.1f\n", Percentile(all, 0.99));
+  return sent == answered && explores_ok == explores ? 0 : 1;
+}
+
 int Sim(bool quick) {
   const hv::scene::Scene scene = Desk();
   hv::devices::EmulatedRig rig(scene);
@@ -470,7 +588,8 @@ int Sim(bool quick) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: hvbench capture|push|carve|explore|rpc|fanout|sim [--quick]\n");
+    std::fprintf(stderr,
+                 "usage: hvbench capture|push|carve|explore|rpc|fanout|sim|load [--quick]\n");
     return 2;
   }
   const std::string what = argv[1];
@@ -483,13 +602,14 @@ int main(int argc, char** argv) {
     if (what == "rpc") return Rpc(quick);
     if (what == "fanout") return Fanout(quick);
     if (what == "sim") return Sim(quick);
+    if (what == "load") return Load(quick);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hvbench: %s\n", e.what());
     return 1;
   }
   std::fprintf(
       stderr,
-      "hvbench: unknown benchmark \"%s\" (capture, push, carve, explore, rpc, fanout, sim)\n",
+      "hvbench: unknown benchmark \"%s\" (capture, push, carve, explore, rpc, fanout, sim, load)\n",
       what.c_str());
   return 2;
 }

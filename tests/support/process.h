@@ -31,6 +31,7 @@ class ChildProcess {
   ChildProcess& operator=(const ChildProcess&) = delete;
 
   bool running();
+  int pid() const { return pid_; }
   void Signal(int signal);
   /// The exit code once it exits within `timeout_s`; -1 otherwise.
   int Wait(double timeout_s);
