@@ -18,7 +18,8 @@ target_link_libraries(hv_store PUBLIC hv_model PRIVATE SQLite::SQLite3)
 hv_project_target(hv_store)
 
 # service/: the daemon over DDS (hv_service).
-add_library(hv_service service/daemon.cc service/device_taps.cc service/json_log.cc)
+add_library(hv_service service/daemon.cc service/device_taps.cc service/json_log.cc
+                       service/request_check.cc)
 target_link_libraries(hv_service PUBLIC hv_jobs hv_dds hv_store spdlog::spdlog
                                   PRIVATE nlohmann_json::nlohmann_json)
 hv_project_target(hv_service)

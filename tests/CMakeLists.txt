@@ -61,3 +61,23 @@ add_dependencies(sim_test hvctl)
 hv_test(hvsim_test SOURCES hvsim_test.cc LIBS hv_dds hv_model hv_test_support)
 add_dependencies(hvsim_test hvsim hvd)
 add_dependencies(daemon_test hvsim hvd hvctl)
+
+# A bounded libFuzzer run of each harness (scene, model, request decoding),
+# built with clang by scripts/fuzz; alone, so that its build does not slow
+# the timing-sensitive tests beside it.
+add_test(NAME fuzz_bounded COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz 10)
+set_tests_properties(fuzz_bounded PROPERTIES LABELS fuzz RUN_SERIAL TRUE TIMEOUT 1200)
+
+# The compose scenario (docker/compose.yaml) as plain processes: these
+# machines have no Docker engine.
+add_test(NAME compose_scenario_without_containers
+         COMMAND ${PROJECT_SOURCE_DIR}/docker/scenario.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+set_tests_properties(compose_scenario_without_containers PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 300)
+
+# DDS Security (label `security`), alone: it uses one domain for all roles.
+add_executable(security_test security_test.cc)
+target_link_libraries(security_test PRIVATE hv_dds hv_test_support GTest::gtest GTest::gtest_main)
+target_compile_definitions(security_test PRIVATE HV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+hv_project_target(security_test)
+add_dependencies(security_test hvd hvctl hvsim)
+gtest_discover_tests(security_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS security RUN_SERIAL TRUE)

@@ -21,6 +21,7 @@
 #include "server/dds/service_topics.h"
 #include "server/jobs/explore_job.h"
 #include "server/service/device_taps.h"
+#include "server/service/request_check.h"
 #include "server/store/model_store.h"
 #include "solver/core/format_error.h"
 
@@ -34,27 +35,7 @@ struct Cancelled {};  // thrown from a job's progress callback
 
 std::string Str(const char* s) { return s ? s : ""; }
 
-const char* OpName(hv_msg_Operation op) {
-  switch (op) {
-    case hv_msg_OP_STATUS:
-      return "status";
-    case hv_msg_OP_SCENE_LOAD:
-      return "scene load";
-    case hv_msg_OP_SCAN:
-      return "scan";
-    case hv_msg_OP_PUSH:
-      return "push";
-    case hv_msg_OP_EXPLORE:
-      return "explore";
-    case hv_msg_OP_MODEL_GET:
-      return "model get";
-    case hv_msg_OP_MODEL_LIST:
-      return "model list";
-    case hv_msg_OP_CANCEL:
-      return "cancel";
-  }
-  return "?";
-}
+const char* OpName(hv_msg_Operation op) { return OperationName(op); }
 
 // A reply under construction; frees what it allocated.
 struct ReplyMsg {
@@ -245,6 +226,11 @@ void Daemon::Impl::Answer(const hv_msg_Request& q) {
   const std::string who = Str(q.id.requester);
   spdlog::info("request {}#{}: {}", who, q.id.number, OpName(q.op));
   try {
+    if (auto refused = CheckRequest(q)) {
+      ReplyMsg r(q.id, refused->code, refused->message);
+      Send(r);
+      return;
+    }
     switch (q.op) {
       case hv_msg_OP_STATUS: {
         ReplyMsg r(q.id, hv_msg_REPLY_OK, "");
@@ -308,28 +294,6 @@ void Daemon::Impl::Answer(const hv_msg_Request& q) {
         Cancel(q);
         return;
       case hv_msg_OP_PUSH:
-        if (Str(q.object).empty()) {
-          ReplyMsg r(q.id, hv_msg_REPLY_INVALID, "object: which object to push is missing");
-          Send(r);
-          return;
-        }
-        if (q.has_direction && !(std::isfinite(q.direction.x) && std::isfinite(q.direction.y) &&
-                                 std::hypot(q.direction.x, q.direction.y) > 1e-9)) {
-          ReplyMsg r(q.id, hv_msg_REPLY_INVALID, "direction: must be finite and not zero");
-          Send(r);
-          return;
-        }
-        if (q.has_point &&
-            !(std::isfinite(q.point.x) && std::isfinite(q.point.y) && std::isfinite(q.point.z))) {
-          ReplyMsg r(q.id, hv_msg_REPLY_INVALID, "point: must be finite");
-          Send(r);
-          return;
-        }
-        if (!(std::isfinite(q.distance) && q.distance >= 0 && q.distance <= 0.2)) {
-          ReplyMsg r(q.id, hv_msg_REPLY_INVALID, "distance: must be in [0, 0.2] m (0: default)");
-          Send(r);
-          return;
-        }
         Enqueue(q);
         return;
       case hv_msg_OP_SCENE_LOAD:
@@ -348,11 +312,6 @@ void Daemon::Impl::Answer(const hv_msg_Request& q) {
 }
 
 void Daemon::Impl::Enqueue(const hv_msg_Request& q) {
-  if (q.op == hv_msg_OP_SCENE_LOAD && Str(q.scene).empty()) {
-    ReplyMsg r(q.id, hv_msg_REPLY_INVALID, "scene: the scene file path is empty");
-    Send(r);
-    return;
-  }
   Job j;
   j.requester = Str(q.id.requester);
   j.number = q.id.number;
