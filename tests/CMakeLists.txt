@@ -81,3 +81,8 @@ target_compile_definitions(security_test PRIVATE HV_SOURCE_DIR="${PROJECT_SOURCE
 hv_project_target(security_test)
 add_dependencies(security_test hvd hvctl hvsim)
 gtest_discover_tests(security_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS security RUN_SERIAL TRUE)
+
+# Multi-host: hvd and two hvsim in network namespaces joined by veth pairs
+# (a skip where namespaces are not permitted).
+add_test(NAME netns_multi_host COMMAND ${PROJECT_SOURCE_DIR}/tests/netns_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+set_tests_properties(netns_multi_host PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)

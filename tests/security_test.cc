@@ -50,11 +50,14 @@ class SecurityTest : public ::testing::Test {
     if (!role.empty()) uri += ",file://" + (dir_ / (role + ".xml")).string();
     setenv("CYCLONEDDS_URI", uri.c_str(), 1);
   }
+  // hvd takes its identity from its own --dds-config (the clients from
+  // CYCLONEDDS_URI), so both ways of configuring security are exercised.
   void StartSecureDaemon() {
-    As("service");
-    daemon_ = std::make_unique<ChildProcess>(
-        std::vector<std::string>{BinPath("hvd"), "--domain", kDomain, "--store",
-                                 (dir_ / (std::to_string(++stores_) + ".sqlite")).string()});
+    As("");
+    daemon_ = std::make_unique<ChildProcess>(std::vector<std::string>{
+        BinPath("hvd"), "--domain", kDomain, "--store",
+        (dir_ / (std::to_string(++stores_) + ".sqlite")).string(), "--dds-config",
+        dds::LoopbackConfigXml() + ",file://" + (dir_ / "service.xml").string()});
     As("operator");
     const auto up = Hvctl({"status", "--wait", "30"});
     ASSERT_EQ(up.exit_code, 0) << up.err << daemon_->Stderr();

@@ -41,7 +41,7 @@ constexpr int kExitInvalid = 2;
 // as the flags, which win when both are given.
 struct Config {
   std::optional<int> domain, queue_limit;
-  std::optional<std::string> store, scene, log_level, log_format;
+  std::optional<std::string> store, scene, log_level, log_format, dds_config;
   std::optional<double> heartbeat_s;
 };
 
@@ -49,9 +49,9 @@ Config LoadConfig(const std::string& path, std::vector<std::string>* warnings) {
   const nlohmann::json doc = hv::ParseJsonText(hv::ReadTextFile(path), path);
   const hv::JsonCursor c(doc, path);
   c.ExpectObject();
-  c.CollectUnknownKeys(
-      {"domain", "store", "scene", "log_level", "log_format", "queue_limit", "heartbeat_s"},
-      warnings);
+  c.CollectUnknownKeys({"domain", "store", "scene", "log_level", "log_format", "queue_limit",
+                        "heartbeat_s", "dds_config"},
+                       warnings);
   Config cfg;
   if (auto d = c.OptionalMember("domain")) cfg.domain = static_cast<int>(d->IntegerInRange(0, 232));
   if (auto v = c.OptionalMember("store")) cfg.store = v->String();
@@ -71,6 +71,7 @@ Config LoadConfig(const std::string& path, std::vector<std::string>* warnings) {
   if (auto v = c.OptionalMember("queue_limit"))
     cfg.queue_limit = static_cast<int>(v->IntegerInRange(0, 1000));
   if (auto v = c.OptionalMember("heartbeat_s")) cfg.heartbeat_s = v->NumberInRange(0.05, 60.0);
+  if (auto v = c.OptionalMember("dds_config")) cfg.dds_config = v->String();
   return cfg;
 }
 
@@ -90,7 +91,10 @@ int main(int argc, char** argv) {
                  "hv-scene/1 file the emulators act on (default: the built-in scene)");
   app.add_option("--once", once, "run one job without DDS and print the model")
       ->check(CLI::IsMember({"scan", "explore"}));
-  std::string pictures;
+  std::string pictures, dds_config;
+  app.add_option("--dds-config", dds_config,
+                 "Cyclone DDS configuration (XML, or file:// URIs, comma separated) instead of "
+                 "CYCLONEDDS_URI; e.g. a DDS Security fragment from scripts/security-setup");
   app.add_option("--pictures", pictures,
                  "with --once: write pictures into DIR (scan: volume slices; both: the graph as "
                  "DOT, SVG, PNG; explore: one camera frame per push with the tracked marks)");
@@ -128,6 +132,7 @@ int main(int argc, char** argv) {
       if (cfg.log_format && app.count("--log-format") == 0) log_format = *cfg.log_format;
       if (cfg.queue_limit && app.count("--queue-limit") == 0) queue_limit = *cfg.queue_limit;
       if (cfg.heartbeat_s && app.count("--heartbeat") == 0) heartbeat_s = *cfg.heartbeat_s;
+      if (cfg.dds_config && app.count("--dds-config") == 0) dds_config = *cfg.dds_config;
     } catch (const hv::FormatError& e) {
       std::cerr << e.what() << "\n";
       return kExitInvalid;
@@ -160,6 +165,7 @@ int main(int argc, char** argv) {
       o.scene = scene;
       o.queue_limit = queue_limit;
       o.heartbeat_s = heartbeat_s;
+      o.dds_config = dds_config;
       hv::service::Daemon daemon(o);
       daemon.Run(g_stop);
     } catch (const std::exception& e) {
