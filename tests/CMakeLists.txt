@@ -86,3 +86,4 @@ gtest_discover_tests(security_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS sec
 # (a skip where namespaces are not permitted).
 add_test(NAME netns_multi_host COMMAND ${PROJECT_SOURCE_DIR}/tests/netns_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 set_tests_properties(netns_multi_host PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+hv_test(range_fusion_test SOURCES unit/range_fusion_test.cc LIBS hv_scan)

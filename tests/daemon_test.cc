@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <sstream>
@@ -15,6 +16,7 @@
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
+#include "devices/scene/scene_json.h"
 #include "hv_service.h"
 #include "server/dds/entity.h"
 #include "server/dds/rpc_client.h"
@@ -236,6 +238,24 @@ TEST_F(DaemonTest, CtrlCOnHvctlCancelsItsJobAndHvctlCancelStopsAnyJob) {
     EXPECT_EQ(j.value("program", ""), "hvd");
   }
   EXPECT_GE(lines, 5);
+}
+
+TEST_F(DaemonTest, AFailingDeviceIsReportedAndTheDaemonKeepsServing) {
+  StartDaemon();
+  scene::Scene broken = scene::DefaultScene();
+  broken.devices.faults.range_sensor_timeout = true;
+  const fs::path file = dir_ / "broken-sensor.json";
+  std::ofstream(file) << scene::SceneToJsonText(broken);
+  ASSERT_EQ(Hvctl({"scene", "load", file.string()}).exit_code, 0);
+  const auto scan = Hvctl({"scan"});
+  EXPECT_EQ(scan.exit_code, 1);
+  EXPECT_NE(scan.err.find("range sensor"), std::string::npos) << scan.err;
+  EXPECT_EQ(Hvctl({"status"}).exit_code, 0);
+  // A working scene again: the same daemon scans it.
+  const fs::path good = dir_ / "good.json";
+  std::ofstream(good) << scene::SceneToJsonText(scene::DefaultScene());
+  ASSERT_EQ(Hvctl({"scene", "load", good.string()}).exit_code, 0);
+  EXPECT_EQ(Hvctl({"scan"}).exit_code, 0);
 }
 
 TEST_F(DaemonTest, SigkillDuringAJobLosesNoVersionAndItsWaitingClientHearsItWasInterrupted) {

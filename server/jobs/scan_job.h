@@ -26,6 +26,9 @@ using Progress = std::function<void(double fraction, const std::string& stage)>;
 struct ScanJobOptions {
   scan::ScanOptions scan;
   double top_view_height_m = 0.8;  ///< V_top = (0, 0, H) above the table centre
+  /// A view whose returns drop out at random is captured again and fused, up
+  /// to this many captures (observe::EstimateDropout decides).
+  int max_captures_per_view = 3;
 };
 
 Result<scan::ScanOutput> RunScan(Devices devices, const std::string& scene_name,

@@ -146,6 +146,64 @@ TEST(ExploreTest, ACameraThatFailsMidwayLeavesTheRestUnknownWithTheReason) {
   EXPECT_EQ(unknown_with_camera, 2);
 }
 
+TEST(ExploreTest, TwentyPercentRangeDropoutStillGivesTheRightModel) {
+  // Issue 8's worst dropout, on the reference scenes with every kind of arc.
+  for (const char* name : {"desk", "tray-block"}) {
+    scene::Scene s = Reference(name);
+    s.devices.range_sensor.dropout = 0.2;
+    const Explored e = Explore(s);
+    EXPECT_EQ(e.score.ConfidentlyWrong(), 0) << name;
+    int right = 0, unknown = 0;
+    for (const auto& a : e.score.arcs) {
+      right += a.Right(M_PI / 180, 0.002);
+      unknown += !a.Right(M_PI / 180, 0.002) && a.found == ConstraintType::kUnknown;
+      if (!a.Right(M_PI / 180, 0.002))
+        std::printf("  %s: truth %s, found %s (%.2f), parent %s\n", a.truth_id.c_str(),
+                    std::string(ToString(a.truth)).c_str(), std::string(ToString(a.found)).c_str(),
+                    a.confidence, a.parent_right ? "right" : "wrong");
+    }
+    EXPECT_EQ(right + unknown, static_cast<int>(e.score.arcs.size()))
+        << name << ": every arc right, or unknown";
+    std::printf("%s at 20%% dropout: %d of %zu arcs right, %d unknown\n", name, right,
+                e.score.arcs.size(), unknown);
+  }
+}
+
+TEST(ExploreTest, AManipulatorTimeoutLeavesTheRestUnknownWithTheReason) {
+  const scene::Scene s = scene::DefaultScene();
+  devices::EmulatedRig rig(s);
+  auto fail_arm = [&](const model::Model&) {
+    scene::DeviceFaults f;
+    f.manipulator_timeout = true;
+    rig.SetFaults(f);
+  };
+  const auto r = jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name, {},
+                                  nullptr, false, fail_arm);
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_FALSE(r.value->model.complete);
+  int unknown_with_reason = 0, settled = 0;
+  for (const auto& a : r.value->model.arcs) {
+    if (a.kind != model::ArcKind::kSupport) continue;
+    if (a.constraint.type == ConstraintType::kUnknown) {
+      ASSERT_TRUE(a.constraint.reason) << a.child;
+      unknown_with_reason += a.constraint.reason->find("manipulator") != std::string::npos;
+    } else {
+      ++settled;
+    }
+  }
+  EXPECT_GE(settled, 1);
+  EXPECT_EQ(settled + unknown_with_reason, 3) << "every arc settled or unknown naming the arm";
+}
+
+TEST(ExploreTest, ARangeSensorTimeoutFailsTheScanNamingTheDevice) {
+  scene::Scene s = scene::DefaultScene();
+  s.devices.faults.range_sensor_timeout = true;
+  devices::EmulatedRig rig(s);
+  const auto r = jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error.find("range sensor"), std::string::npos) << r.error;
+}
+
 TEST(ExploreTest, BadOptionsAreRefusedByName) {
   scene::Scene s = scene::DefaultScene();
   devices::EmulatedRig rig(s);
