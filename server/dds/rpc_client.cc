@@ -17,6 +17,13 @@ namespace {
 
 std::string Str(const char* s) { return s ? s : ""; }
 
+// A topic filter: only samples whose id names this requester (`arg`).
+template <class Sample>
+bool FromRequester(const void* sample, void* arg) {
+  const char* who = static_cast<const Sample*>(sample)->id.requester;
+  return who && *static_cast<const std::string*>(arg) == who;
+}
+
 }  // namespace
 
 struct RpcClient::Impl {
@@ -62,20 +69,9 @@ RpcClient::RpcClient(int domain, const std::string& config) : impl_(std::make_un
   // requester's may enter the readers' histories. Without the filter, with
   // many busy clients, others' replies pushed ours out of the KEEP_LAST
   // history before we took it (hvbench load: 6 of 20 000 lost).
-  dds_set_topic_filter_and_arg(
-      c.reply_topic.get(),
-      [](const void* sample, void* arg) {
-        const char* who = static_cast<const hv_msg_Reply*>(sample)->id.requester;
-        return who && *static_cast<const std::string*>(arg) == who;
-      },
-      &requester_);
-  dds_set_topic_filter_and_arg(
-      c.progress_topic.get(),
-      [](const void* sample, void* arg) {
-        const char* who = static_cast<const hv_msg_Progress*>(sample)->id.requester;
-        return who && *static_cast<const std::string*>(arg) == who;
-      },
-      &requester_);
+  dds_set_topic_filter_and_arg(c.reply_topic.get(), &FromRequester<hv_msg_Reply>, &requester_);
+  dds_set_topic_filter_and_arg(c.progress_topic.get(), &FromRequester<hv_msg_Progress>,
+                               &requester_);
   c.request_writer = CreateWriter(p, c.request_topic, Channel::kRequest);
   c.reply_reader = CreateReader(p, c.reply_topic, Channel::kReply);
   c.progress_reader = CreateReader(p, c.progress_topic, Channel::kProgress);
