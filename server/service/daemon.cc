@@ -388,6 +388,17 @@ void Daemon::Impl::WorkLoop() {
     if (stopping) break;
     running = std::move(queue.front());
     queue.pop_front();
+    // The journal first, while no one can see the job run yet: a daemon
+    // killed once status says "busy" finds the job at its next start.
+    std::optional<std::int64_t> row;
+    {
+      std::lock_guard<std::mutex> store_lock(store_mutex);  // order: mutex, then store_mutex
+      auto started = store->JobStarted(running->requester, running->number, OpName(running->op));
+      if (started.ok())
+        row = *started.value;
+      else
+        spdlog::warn("job journal: {}", started.error);
+    }
     job = running->Label();
     cancel = false;
     last_fraction = 0.0;
@@ -395,16 +406,6 @@ void Daemon::Impl::WorkLoop() {
     last_code = hv_msg_REPLY_FAILED;
     last_message = "ended without a reply";
     lock.unlock();
-    // The journal: a job found "running" at the next start was interrupted.
-    std::optional<std::int64_t> row;
-    {
-      std::lock_guard<std::mutex> store_lock(store_mutex);
-      auto started = store->JobStarted(running->requester, running->number, OpName(running->op));
-      if (started.ok())
-        row = *started.value;
-      else
-        spdlog::warn("job journal: {}", started.error);
-    }
     RunJob(*running);
     if (row) {
       const char* state = last_code == hv_msg_REPLY_OK          ? "done"
