@@ -148,7 +148,7 @@ struct Daemon::Impl {
   }
 
   void Answer(const hv_msg_Request& q);
-  void TakeRequests();
+  void TakeRequests(dds_entity_t reader);
   void Enqueue(const hv_msg_Request& q);
   void Cancel(const hv_msg_Request& q);
   void WorkLoop();
@@ -188,8 +188,11 @@ Daemon::Daemon(const DaemonOptions& o) : impl_(std::make_unique<Impl>()) {
   // listener): no hand-over to another thread for the quick ones; device jobs
   // go to the worker.
   dds_listener_t* listener = dds_create_listener(&d);
-  dds_lset_data_available(listener,
-                          [](dds_entity_t, void* arg) { static_cast<Impl*>(arg)->TakeRequests(); });
+  // The callback takes from the reader it is given, not from the member: the
+  // listener may fire before CreateReader has returned (TSan saw that race).
+  dds_lset_data_available(listener, [](dds_entity_t reader, void* arg) {
+    static_cast<Impl*>(arg)->TakeRequests(reader);
+  });
   d.request_reader = dds::CreateReader(p, d.request_topic, dds::Channel::kRequest, listener);
   dds_delete_listener(listener);
 
@@ -524,20 +527,20 @@ void Daemon::Impl::RunJob(const Job& j) {
   }
 }
 
-void Daemon::Impl::TakeRequests() {
+void Daemon::Impl::TakeRequests(dds_entity_t reader) {
   for (;;) {
     void* samples[1] = {nullptr};
     dds_sample_info_t info[1];
-    const dds_return_t n = dds_take(request_reader.get(), samples, info, 1, 1);
+    const dds_return_t n = dds_take(reader, samples, info, 1, 1);
     if (n <= 0) return;
     if (info[0].valid_data) Answer(*static_cast<const hv_msg_Request*>(samples[0]));
-    dds_return_loan(request_reader.get(), samples, n);
+    dds_return_loan(reader, samples, n);
   }
 }
 
 void Daemon::Run(const std::atomic<bool>& stop) {
   Impl& d = *impl_;
-  d.TakeRequests();  // what came before the listener was attached
+  d.TakeRequests(d.request_reader.get());  // what came before the listener was attached
   using Clock = std::chrono::steady_clock;
   const auto beat = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(d.options.heartbeat_s));
