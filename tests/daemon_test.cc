@@ -270,7 +270,7 @@ TEST_F(DaemonTest, SigkillDuringAJobLosesNoVersionAndItsWaitingClientHearsItWasI
   // A new daemon on the same store: the waiting client gets an error reply,
   // not a hang, and every stored version is intact.
   StartDaemon();
-  EXPECT_EQ(explore.Wait(40), 1) << explore.Stderr();
+  EXPECT_EQ(explore.Wait(40), 1) << explore.Stderr() << "\nthe new daemon:\n" << daemon_->Stderr();
   EXPECT_NE(explore.Stderr().find("failed: interrupted: hvd stopped while this explore ran"),
             std::string::npos)
       << explore.Stderr();

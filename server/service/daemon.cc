@@ -35,8 +35,6 @@ struct Cancelled {};  // thrown from a job's progress callback
 
 std::string Str(const char* s) { return s ? s : ""; }
 
-const char* OpName(hv_msg_Operation op) { return OperationName(op); }
-
 // A reply under construction; frees what it allocated.
 struct ReplyMsg {
   hv_msg_Reply msg;
@@ -97,7 +95,7 @@ struct Daemon::Impl {
     hv_msg_Operation op = hv_msg_OP_STATUS;
     std::string argument;  ///< scene load: the file; push: the object
     std::optional<jobs::ManualPush> manual;
-    std::string Label() const { return std::string(OpName(op)) + " for " + requester; }
+    std::string Label() const { return std::string(OperationName(op)) + " for " + requester; }
     hv_msg_RequestId Id() const { return {const_cast<char*>(requester.c_str()), number}; }
   };
   std::thread worker;
@@ -105,12 +103,26 @@ struct Daemon::Impl {
   std::deque<Job> queue;
   bool stopping = false;
   std::atomic<bool> cancel{false};
-  std::optional<Job> running;                    // for status, cancel and heartbeats
-  std::string job;                               // running->Label(), or empty
+  std::optional<Job> running;  // for status, cancel and heartbeats
+  std::string RunningLabel() const { return running ? running->Label() : ""; }
   hv_msg_ReplyCode last_code = hv_msg_REPLY_OK;  // how the running job ended, for the journal
   std::string last_message;
   std::string interrupted_note;  // jobs a killed predecessor left running, for status
-  double last_fraction = 0.0;    // the running job's last progress, repeated as a heartbeat
+  // Their error replies, told again with the first heartbeats: a waiting
+  // client whose reader matched this daemon late (seen under load) still
+  // hears it. A client takes the first and ignores the rest.
+  std::vector<store::JobRecord> interrupted_jobs;
+  int interrupted_retells = 15;
+  void TellInterrupted() {
+    for (const auto& j : interrupted_jobs) {
+      const hv_msg_RequestId id{const_cast<char*>(j.requester.c_str()), j.number};
+      ReplyMsg r(id, hv_msg_REPLY_FAILED,
+                 "interrupted: hvd stopped while this " + j.op +
+                     " ran (killed or crashed); nothing of it was stored");
+      Send(r);
+    }
+  }
+  double last_fraction = 0.0;  // the running job's last progress, repeated as a heartbeat
   std::string last_stage;
   // What was learned on the current scene so far (the last scan or explore,
   // and the pushes since): single pushes add to it.
@@ -207,12 +219,9 @@ Daemon::Daemon(const DaemonOptions& o) : impl_(std::make_unique<Impl>()) {
   // an error reply now (replies are TRANSIENT_LOCAL), and status tells.
   auto interrupted = d.store->TakeInterrupted();
   if (!interrupted.ok()) throw std::runtime_error(interrupted.error);
-  for (const auto& j : *interrupted.value) {
-    const hv_msg_RequestId id{const_cast<char*>(j.requester.c_str()), j.number};
-    ReplyMsg r(id, hv_msg_REPLY_FAILED,
-               "interrupted: hvd stopped while this " + j.op +
-                   " ran (killed or crashed); nothing of it was stored");
-    d.Send(r);
+  d.interrupted_jobs = *interrupted.value;
+  d.TellInterrupted();
+  for (const auto& j : d.interrupted_jobs) {
     spdlog::warn("{}#{} {} was interrupted: hvd stopped while it ran", j.requester, j.number, j.op);
     d.interrupted_note += (d.interrupted_note.empty() ? "" : ", ") + j.op + " for " + j.requester;
   }
@@ -227,7 +236,7 @@ Daemon::~Daemon() { impl_->Stop(); }
 
 void Daemon::Impl::Answer(const hv_msg_Request& q) {
   const std::string who = Str(q.id.requester);
-  spdlog::info("request {}#{}: {}", who, q.id.number, OpName(q.op));
+  spdlog::info("request {}#{}: {}", who, q.id.number, OperationName(q.op));
   try {
     if (auto refused = CheckRequest(q)) {
       ReplyMsg r(q.id, refused->code, refused->message);
@@ -238,7 +247,7 @@ void Daemon::Impl::Answer(const hv_msg_Request& q) {
       case hv_msg_OP_STATUS: {
         ReplyMsg r(q.id, hv_msg_REPLY_OK, "");
         std::lock_guard<std::mutex> lock(mutex);
-        std::string state = running ? "busy: " + job : "idle";
+        std::string state = running ? "busy: " + RunningLabel() : "idle";
         if (!queue.empty()) state += "; " + std::to_string(queue.size()) + " queued";
         state += interrupted_note;
         r.Set(&r.msg.state, state);
@@ -305,9 +314,7 @@ void Daemon::Impl::Answer(const hv_msg_Request& q) {
         Enqueue(q);
         return;
     }
-    ReplyMsg r(q.id, hv_msg_REPLY_INVALID,
-               "op: unknown operation " + std::to_string(static_cast<int>(q.op)));
-    Send(r);
+    // (CheckRequest has refused every other value of op.)
   } catch (const std::exception& e) {
     ReplyMsg r(q.id, hv_msg_REPLY_FAILED, std::string("internal error: ") + e.what());
     Send(r);
@@ -329,14 +336,15 @@ void Daemon::Impl::Enqueue(const hv_msg_Request& q) {
   std::lock_guard<std::mutex> lock(mutex);
   if (stopping) {
     ReplyMsg r(q.id, hv_msg_REPLY_CANCELLED,
-               std::string(OpName(q.op)) + " refused: hvd is stopping");
+               std::string(OperationName(q.op)) + " refused: hvd is stopping");
     Send(r);
     return;
   }
   if (static_cast<int>(queue.size()) >= options.queue_limit) {
     ReplyMsg r(q.id, hv_msg_REPLY_BUSY,
-               std::string(OpName(q.op)) + " refused: the job queue is full (" +
-                   std::to_string(queue.size()) + " waiting behind " + job + "); try again later");
+               std::string(OperationName(q.op)) + " refused: the job queue is full (" +
+                   std::to_string(queue.size()) + " waiting behind " + RunningLabel() +
+                   "); try again later");
     Send(r);
     return;
   }
@@ -345,7 +353,7 @@ void Daemon::Impl::Enqueue(const hv_msg_Request& q) {
   if (ahead > 0) {
     spdlog::info("{} queued behind {} job(s)", queue.back().Label(), ahead);
     SendProgress(q.id, q.op, 0.0,
-                 "queued: " + std::to_string(ahead) + " job(s) ahead, running " + job);
+                 "queued: " + std::to_string(ahead) + " job(s) ahead, running " + RunningLabel());
   }
   wake.notify_one();
 }
@@ -362,18 +370,18 @@ void Daemon::Impl::Cancel(const hv_msg_Request& q) {
       continue;
     }
     ReplyMsg r(it->Id(), hv_msg_REPLY_CANCELLED,
-               std::string(OpName(it->op)) + " cancelled before it ran");
+               std::string(OperationName(it->op)) + " cancelled before it ran");
     Send(r);
     done.push_back(it->Label() + " (queued)");
     it = queue.erase(it);
   }
   if (running && (who.empty() || running->requester == who)) {
     cancel = true;
-    done.push_back(job);
+    done.push_back(RunningLabel());
   }
   if (done.empty()) {
     ReplyMsg r(q.id, hv_msg_REPLY_NOT_FOUND,
-               running ? "no job of yours is running or queued (running: " + job + ")"
+               running ? "no job of yours is running or queued (running: " + RunningLabel() + ")"
                        : "no job is running or queued");
     Send(r);
     return;
@@ -396,13 +404,13 @@ void Daemon::Impl::WorkLoop() {
     std::optional<std::int64_t> row;
     {
       std::lock_guard<std::mutex> store_lock(store_mutex);  // order: mutex, then store_mutex
-      auto started = store->JobStarted(running->requester, running->number, OpName(running->op));
+      auto started =
+          store->JobStarted(running->requester, running->number, OperationName(running->op));
       if (started.ok())
         row = *started.value;
       else
         spdlog::warn("job journal: {}", started.error);
     }
-    job = running->Label();
     cancel = false;
     last_fraction = 0.0;
     last_stage = "started";
@@ -420,24 +428,27 @@ void Daemon::Impl::WorkLoop() {
     }
     lock.lock();
     running.reset();
-    job.clear();
   }
   // Stopping: what still waits is answered, not dropped.
   for (const Job& j : queue) {
     ReplyMsg r(j.Id(), hv_msg_REPLY_CANCELLED,
-               std::string(OpName(j.op)) + " cancelled: hvd stopped before it ran");
+               std::string(OperationName(j.op)) + " cancelled: hvd stopped before it ran");
     Send(r);
   }
   queue.clear();
 }
 
 void Daemon::Impl::Heartbeat() {
+  if (interrupted_retells > 0 && !interrupted_jobs.empty()) {
+    --interrupted_retells;
+    TellInterrupted();
+  }
   std::lock_guard<std::mutex> lock(mutex);
   if (running) SendProgress(running->Id(), running->op, last_fraction, last_stage);
   std::size_t ahead = running ? 1 : 0;
   for (const Job& j : queue)
     SendProgress(j.Id(), j.op, 0.0,
-                 "queued: " + std::to_string(ahead++) + " job(s) ahead, running " + job);
+                 "queued: " + std::to_string(ahead++) + " job(s) ahead, running " + RunningLabel());
 }
 
 void Daemon::Impl::Stop() {
@@ -471,7 +482,7 @@ void Daemon::Impl::RunJob(const Job& j) {
     Send(r);
     last_code = code;
     last_message = message;
-    spdlog::info("{}#{} {}: {}", Str(id.requester), id.number, OpName(op),
+    spdlog::info("{}#{} {}: {}", Str(id.requester), id.number, OperationName(op),
                  code == hv_msg_REPLY_OK ? "done" : message);
   };
   try {
@@ -519,7 +530,7 @@ void Daemon::Impl::RunJob(const Job& j) {
     if (!kept.ok()) return finish(hv_msg_REPLY_FAILED, kept.error, result);
     finish(hv_msg_REPLY_OK, "", *kept.value);
   } catch (const Cancelled&) {
-    finish(hv_msg_REPLY_CANCELLED, std::string(OpName(op)) + " cancelled", std::nullopt);
+    finish(hv_msg_REPLY_CANCELLED, std::string(OperationName(op)) + " cancelled", std::nullopt);
   } catch (const FormatError& e) {
     finish(hv_msg_REPLY_INVALID, e.what(), std::nullopt);
   } catch (const std::exception& e) {
@@ -554,7 +565,7 @@ void Daemon::Run(const std::atomic<bool>& stop) {
   }
   {
     std::lock_guard<std::mutex> lock(d.mutex);
-    spdlog::info("stopping{}{}", d.running ? ": cancelling " + d.job : "",
+    spdlog::info("stopping{}{}", d.running ? ": cancelling " + d.RunningLabel() : "",
                  d.queue.empty() ? "" : " and " + std::to_string(d.queue.size()) + " queued");
   }
   // No more requests: the listener goes with the reader.
