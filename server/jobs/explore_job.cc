@@ -121,10 +121,15 @@ std::optional<double> FrictionFromWork(const devices::PushRecord& r, const track
 // contact ended: a free object keeps up with the finger to the end, a bounded
 // one at its stop only turns. (Earlier stretches do not count: a free object
 // pushed near a corner first turns about a point near its centroid.)
+// How fast the body's centroid kept up with the finger at the end of the
+// contact, relative to its carrier when the carrier was tracked: a bounded
+// object at its stop drags a free carrier along, and only relative to it
+// does it stand still.
 std::optional<double> EndSpeedRatio(const devices::PushRecord& r,
                                     const std::vector<CameraFrame>& frames,
-                                    const track::BodyTrack& body, const Eigen::Vector2d& centroid,
-                                    double speed, double window_m = 0.01) {
+                                    const track::BodyTrack& body, const track::BodyTrack* carrier,
+                                    const Eigen::Vector2d& centroid, double speed,
+                                    double window_m = 0.01) {
   double t0 = -1, t1 = -1;
   for (const auto& s : r.path) {
     if (s.force_n <= 0) continue;
@@ -132,15 +137,19 @@ std::optional<double> EndSpeedRatio(const devices::PushRecord& r,
     t1 = s.t_s;
   }
   if (t0 < 0 || body.path.size() != frames.size()) return std::nullopt;
+  if (carrier && carrier->path.size() != frames.size()) carrier = nullptr;
+  auto at = [&](int f) {
+    const Motion2 m =
+        carrier ? motion::Compose(motion::Inverse(carrier->path[f]), body.path[f]) : body.path[f];
+    return motion::Apply(m, centroid);
+  };
   int b = -1;  // the last frame in contact
   for (std::size_t f = 0; f < frames.size(); ++f)
     if (frames[f].t_s <= t1) b = static_cast<int>(f);
   for (int a = b - 1; a >= 0 && frames[a].t_s >= t0; --a) {
     const double finger = speed * (frames[b].t_s - frames[a].t_s);
     if (finger < window_m) continue;
-    const double moved =
-        (motion::Apply(body.path[b], centroid) - motion::Apply(body.path[a], centroid)).norm();
-    return moved / finger;
+    return (at(b) - at(a)).norm() / finger;
   }
   return std::nullopt;
 }
@@ -495,7 +504,10 @@ struct Exploration::Impl {
         const model::Node* n = m.FindNode(id);
         // (A body that split has no one path to judge by.)
         if (bt.id == id && n && !bt.path.empty() && split_pieces.empty()) {
-          if (auto ratio = EndSpeedRatio(*pushed.value, frames, bt, n->centroid.head<2>(),
+          const track::BodyTrack* carrier = nullptr;
+          for (const auto& pt : log.tracks.bodies)
+            if (pt.id == par && !pt.path.empty() && pt.frames_coasted == 0) carrier = &pt;
+          if (auto ratio = EndSpeedRatio(*pushed.value, frames, bt, carrier, n->centroid.head<2>(),
                                          o.push_speed_m_s)) {
             obs.end_speed_ratio = *ratio;
           }
@@ -604,6 +616,9 @@ struct Exploration::Impl {
       a->constraint = c;
       outcome << id << ": " << ToString(c.type) << (as.verdict.settled ? "" : " (not settled)")
               << Fmt(" confidence %.2f", c.confidence);
+      if (!as.observations.empty() && as.observations.back().end_speed_ratio < 1.0)
+        outcome << Fmt(" end speed %.0f%% of the finger's",
+                       100 * as.observations.back().end_speed_ratio);
       if (!paper && as.verdict.usable_pushes > 0)
         outcome << Fmt(" (BIC fixed %.0f rail %.0f", as.verdict.bic[0], as.verdict.bic[1])
                 << Fmt(" axis %.0f free %.0f)", as.verdict.bic[2], as.verdict.bic[3]);

@@ -315,16 +315,24 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
       k.center = c.axis_center;
       break;
     case ConstraintType::kFree: {
-      // Stopped: the force limit, a spin at the end, or a push without
-      // moment that slowed down (nothing turns it, so only a bound stops it).
-      bool stopped = false;
+      // Stopped: the force limit, or a push through the centroid that slowed
+      // down (nothing turns it, so only a bound stops it). A push with a
+      // moment that slowed proves nothing by itself: a free object turns away
+      // and the finger slides along its side. It is checked by a push through
+      // the centroid in the same direction, which either slows too or does not.
+      std::vector<const PushObservation*> stops;
       const PushObservation* doubt = nullptr;
       for (const auto* p : u) {
-        const double limit = p->through_centroid ? o.doubtful_ratio : o.stall_ratio;
-        stopped = stopped || p->blocked || p->end_speed_ratio < limit;
-        if (!p->through_centroid && p->end_speed_ratio < o.doubtful_ratio) doubt = p;
-        if (p->through_centroid) doubt = nullptr;  // checked
+        if (p->blocked || (p->through_centroid && p->end_speed_ratio < o.doubtful_ratio)) {
+          stops.push_back(p);
+          if (doubt && p->direction.dot(doubt->direction) > 0.7) doubt = nullptr;
+        } else if (!p->through_centroid && p->end_speed_ratio < o.doubtful_ratio) {
+          doubt = p;
+        } else if (p->through_centroid && doubt && p->direction.dot(doubt->direction) > 0.7) {
+          doubt = nullptr;  // it went on freely where it had slowed
+        }
       }
+      const bool stopped = !stops.empty();
       if (!stopped && doubt) {
         v.settled = false;
         v.next = NextPush::kBoundedSide;
@@ -356,20 +364,15 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
       // The extent is known once pushes in two opposite-ish directions were
       // stopped (or after three pushes); until then the type is still
       // bounded, and the explorer pushes back through the centroid.
-      std::vector<Eigen::Vector2d> stops;
-      for (const auto* p : u)
-        if (p->blocked ||
-            p->end_speed_ratio < (p->through_centroid ? o.doubtful_ratio : o.stall_ratio))
-          stops.push_back(p->direction);
       bool opposite = false;
       for (std::size_t i = 0; i < stops.size(); ++i)
         for (std::size_t j = i + 1; j < stops.size(); ++j)
-          opposite = opposite || stops[i].dot(stops[j]) < -0.5;
+          opposite = opposite || stops[i]->direction.dot(stops[j]->direction) < -0.5;
       k.reason = "bounded: limits are the offsets seen so far";
       if (!opposite && u.size() < 3) {
         v.settled = false;
         v.next = NextPush::kBoundedSide;
-        v.next_direction = -stops.back();
+        v.next_direction = -stops.back()->direction;
         return v;
       }
       break;
@@ -400,8 +403,7 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (min_marks < 2) return bad("min_marks must be >= 2");
   if (!(bounded_prior >= 0 && bounded_prior < 1)) return bad("bounded_prior must be in [0, 1)");
   if (!(bound_range_m > 0)) return bad("bound_range_m must be > 0");
-  if (!(stall_ratio > 0 && stall_ratio <= doubtful_ratio && doubtful_ratio < 1))
-    return bad("need 0 < stall_ratio <= doubtful_ratio < 1");
+  if (!(doubtful_ratio > 0 && doubtful_ratio < 1)) return bad("doubtful_ratio must be in (0, 1)");
   return true;
 }
 

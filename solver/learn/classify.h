@@ -36,9 +36,10 @@ struct PushObservation {
   Eigen::Vector2d direction{1.0, 0.0};  ///< of the finger, world, unit
   bool blocked = false;                 ///< the force limit stopped the finger
   /// How fast the child's centroid kept up with the finger at the end of the
-  /// contact (1: as fast). A bounded object at its stop only turns on (below
-  /// ClassifyOptions::stall_ratio); a free one pushed near a corner may slow
-  /// down too, so a middling ratio asks for a push through the centroid.
+  /// contact (1: as fast). A bounded object at its stop only turns on; a free
+  /// one pushed off its centroid turns away and slows down too, so a slow end
+  /// (below ClassifyOptions::doubtful_ratio) counts as a stop only for a push
+  /// through the centroid, and asks for one otherwise.
   double end_speed_ratio = 1.0;
   bool through_centroid = false;  ///< the push had (nearly) no moment
   bool touched = true;            ///< the finger met the child
@@ -67,8 +68,7 @@ struct ClassifyOptions {
   /// with this prior share of bounded objects, their stops spread up to
   /// `bound_range_m`, a slide of D leaves P(bounded) = prior * (1 - D / range).
   double bounded_prior = 0.2;
-  double stall_ratio = 0.1;     ///< below: stopped at a bound
-  double doubtful_ratio = 0.3;  ///< below (and above stall_ratio): check through the centroid
+  double doubtful_ratio = 0.3;  ///< a slower end: a stop (through the centroid), or a doubt
   double bound_range_m = 0.025;
   bool IsValid(std::string* why) const;
 };

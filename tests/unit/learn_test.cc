@@ -116,15 +116,38 @@ TEST(ClassifyTest, StillnessIsFixedOnlyAfterTwoDirections) {
   EXPECT_LE(round.constraint.confidence, 0.5);
 }
 
-TEST(ClassifyTest, AFreeMotionThatStalledIsBoundedAndAsksForTheOtherSide) {
+TEST(ClassifyTest, AStallWithAMomentIsCheckedThroughTheCentroidBeforeItCountsAsABound) {
+  // Pushed off its centroid, a free object turns away and the finger slides
+  // along its side: the end is slow, bounded or not.
   std::mt19937_64 rng(6);
-  PushObservation o = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.01, 0}), {1, 0}, &rng);
-  o.end_speed_ratio = 0.05;
-  const auto v = ClassifyByModelSelection({o}, Box(), Options());
-  EXPECT_EQ(v.constraint.type, ConstraintType::kBounded);
-  EXPECT_FALSE(v.settled);
-  EXPECT_EQ(v.next, NextPush::kBoundedSide);
-  EXPECT_LT(v.next_direction.x(), -0.99);
+  PushObservation turned = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.01, 0}), {1, 0}, &rng);
+  turned.end_speed_ratio = 0.05;
+  const auto doubt = ClassifyByModelSelection({turned}, Box(), Options());
+  EXPECT_EQ(doubt.constraint.type, ConstraintType::kFree);
+  EXPECT_FALSE(doubt.settled);
+  EXPECT_EQ(doubt.next, NextPush::kBoundedSide);
+  EXPECT_GT(doubt.next_direction.x(), 0.99);  // the same way, through the centroid
+
+  // Through the centroid it stalls again: a bound, and the other side is next.
+  model::Motion2 nudge;
+  nudge.t = {0.002, 0};
+  PushObservation stalled = Observe(nudge, {1, 0}, &rng);
+  stalled.through_centroid = true;
+  stalled.end_speed_ratio = 0.05;
+  const auto bounded = ClassifyByModelSelection({turned, stalled}, Box(), Options());
+  EXPECT_EQ(bounded.constraint.type, ConstraintType::kBounded);
+  EXPECT_FALSE(bounded.settled);
+  EXPECT_LT(bounded.next_direction.x(), -0.99);
+
+  // Through the centroid it keeps up with the finger: free after all.
+  model::Motion2 slide;
+  slide.t = {0.03, 0};
+  PushObservation went_on = Observe(slide, {1, 0}, &rng);
+  went_on.through_centroid = true;
+  went_on.end_speed_ratio = 0.9;
+  const auto free = ClassifyByModelSelection({turned, went_on}, Box(), Options());
+  EXPECT_EQ(free.constraint.type, ConstraintType::kFree);
+  EXPECT_TRUE(free.settled);
 }
 
 TEST(ClassifyTest, TooFewMarksLeaveTheArcUnknownWithTheReason) {
