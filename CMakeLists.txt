@@ -21,8 +21,12 @@ set(HV_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address;undefined' or 'thre
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  # Paths relative to the checkout and no working directory in the hash, so a
+  # fresh clone elsewhere (as CI makes) reuses this machine's cache.
+  set(_hv_ccache ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR}
+                 CCACHE_NOHASHDIR=1 ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${_hv_ccache})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${_hv_ccache})
 endif()
 
 if(HV_SANITIZE)
@@ -48,6 +52,14 @@ function(hv_project_target target)
                                            -Wnon-virtual-dtor)
   if(HV_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
+    if(HV_SANITIZE)
+      # The sanitizers' instrumentation makes GCC 12's flow analysis report
+      # uninitialised reads and out-of-bounds indices inside libstdc++'s
+      # std::regex and Simbody's Row.h that cannot happen. The normal build
+      # keeps both warnings as errors.
+      target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized
+                                               -Wno-array-bounds)
+    endif()
   endif()
 endfunction()
 

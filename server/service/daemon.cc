@@ -236,13 +236,14 @@ Daemon::~Daemon() { impl_->Stop(); }
 
 void Daemon::Impl::Answer(const hv_msg_Request& q) {
   const std::string who = Str(q.id.requester);
-  spdlog::info("request {}#{}: {}", who, q.id.number, OperationName(q.op));
   try {
-    if (auto refused = CheckRequest(q)) {
+    if (auto refused = CheckRequest(q)) {  // before anything reads q.op
+      spdlog::info("request {}#{} refused: {}", who, q.id.number, refused->message);
       ReplyMsg r(q.id, refused->code, refused->message);
       Send(r);
       return;
     }
+    spdlog::info("request {}#{}: {}", who, q.id.number, OperationName(q.op));
     switch (q.op) {
       case hv_msg_OP_STATUS: {
         ReplyMsg r(q.id, hv_msg_REPLY_OK, "");

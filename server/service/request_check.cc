@@ -1,6 +1,7 @@
 #include "server/service/request_check.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 namespace hv::service {
@@ -39,8 +40,13 @@ const char* OperationName(hv_msg_Operation op) {
 }
 
 std::optional<Refusal> CheckRequest(const hv_msg_Request& q) {
-  if (std::strcmp(OperationName(q.op), "?") == 0)
-    return Invalid("op: unknown operation " + std::to_string(static_cast<long long>(q.op)));
+  // The wire may carry any 32-bit value in the enum's place, and loading one
+  // the enum cannot hold is undefined: the bits are read as an integer first.
+  std::int32_t op = 0;
+  static_assert(sizeof op == sizeof q.op, "an IDL enum is 32 bits");
+  std::memcpy(&op, &q.op, sizeof op);
+  if (op < hv_msg_OP_STATUS || op > hv_msg_OP_CANCEL || std::strcmp(OperationName(q.op), "?") == 0)
+    return Invalid("op: unknown operation " + std::to_string(op));
   for (const char* text : {q.id.requester, q.scene, q.object})
     if (text && std::strlen(text) > kMaxText)
       return Invalid("a text field is longer than " + std::to_string(kMaxText) + " bytes");

@@ -21,7 +21,9 @@ find_package(CycloneDDS 0.10 REQUIRED)
 
 # Everything instrumented for coverage and memory errors; the harnesses also
 # get libFuzzer's main.
-add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+# UBSan's findings stop the run (by default it prints them and goes on).
+add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                    -fno-omit-frame-pointer)
 add_link_options(-fsanitize=address,undefined)
 
 add_library(fuzz_formats STATIC

@@ -46,7 +46,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::memset(&q, 0, sizeof q);
   q.id.requester = b.TakeString(&requester) ? requester.data() : nullptr;
   q.id.number = b.Take<std::int64_t>();
-  q.op = static_cast<hv_msg_Operation>(b.Take<std::int32_t>());
+  const std::int32_t op = b.Take<std::int32_t>();  // as the wire puts it: any 32 bits
+  std::memcpy(&q.op, &op, sizeof op);
   q.scene = b.TakeString(&scene) ? scene.data() : nullptr;
   q.object = b.TakeString(&object) ? object.data() : nullptr;
   q.has_direction = b.Take<std::uint8_t>() & 1;
