@@ -22,7 +22,7 @@ hv_project_target(hv_scan)
 # Push and learn: mark tracking, rigid motion (formula (1) and Ceres), push
 # planning, constraint classification, graph updates (hv_learn).
 find_package(Ceres 2.1 REQUIRED)
-add_library(hv_learn track/mark_tracker.cc track/push_picture.cc motion/rigid_fit.cc
+add_library(hv_learn track/mark_tracker.cc track/outline_tracker.cc track/push_picture.cc motion/rigid_fit.cc
                      learn/classify.cc learn/push_planner.cc learn/model_update.cc)
 target_link_libraries(hv_learn PUBLIC hv_scan PRIVATE Ceres::ceres ${OpenCV_LIBS})
 target_include_directories(hv_learn SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

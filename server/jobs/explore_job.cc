@@ -13,6 +13,7 @@
 #include "solver/learn/model_update.h"
 #include "solver/model/model_json.h"
 #include "solver/motion/rigid_fit.h"
+#include "solver/track/outline_tracker.h"
 #include "solver/track/push_picture.h"
 
 namespace hv::jobs {
@@ -283,13 +284,10 @@ struct Exploration::Impl {
     ExploreTimings& timing = out.timings;
     ArcState& st = state[target];
     model::Arc* arc = SupportArc(&m, target);
-    if (const model::Node* n = m.FindNode(target); n && n->markers.size() < 2) {
-      // Its motion could not be seen, and the push would leave it somewhere unknown.
-      st.given_up = true;
-      st.failure = "saw " + std::to_string(n->markers.size()) +
-                   " marks on its top (needs 2): a push on it could not be observed";
-      return;
-    }
+    const model::Node* target_node = m.FindNode(target);
+    // Without two marks in view (a top covered by what it carries), the
+    // camera cannot follow it: the outline of its top in range images does.
+    const bool target_unmarked = target_node && target_node->markers.size() < 2;
     const std::string parent = arc->parent;
     const Motion2 parent_since = since_scan[parent];
 
@@ -338,16 +336,25 @@ struct Exploration::Impl {
            "push " + std::to_string(total_pushes) + ": " + target +
                Fmt(" along (%.2f, %.2f)", plan.value->direction.x(), plan.value->direction.y()));
 
-    // A parent without marks: the top range image before and after the push
-    // shows whether it stayed still (then the child's motion is relative to
-    // a still parent).
-    std::optional<RangeImage> parent_before;
+    // A target or a parent without marks: the top range image before and
+    // after the push shows whether it stayed still, and else how it moved.
+    std::optional<RangeImage> top_before;
     const model::Node* parent_node = m.FindNode(parent);
     const bool parent_unmarked =
         parent != model::kFloorId && parent_node && parent_node->markers.size() < 2;
     const Eigen::Isometry3d top_view = LookAt({0, 0, o.scan.top_view_height_m}, {0, 0, 0});
-    if (parent_unmarked && d.manipulator.MoveSensorTo(top_view).ok()) {
-      if (auto img = d.range_sensor.Capture(top_view); img.ok()) parent_before = *img.value;
+    std::string top_error = "the range sensor could not be moved to the top view";
+    if ((parent_unmarked || target_unmarked) && d.manipulator.MoveSensorTo(top_view).ok()) {
+      auto img = d.range_sensor.Capture(top_view);
+      if (img.ok()) top_before = *img.value;
+      if (!img.ok()) top_error = img.error;
+    }
+    if (target_unmarked && !top_before) {
+      st.given_up = true;
+      st.failure = "saw " + std::to_string(target_node->markers.size()) +
+                   " marks on its top (needs 2) and no top range image (" + top_error +
+                   "): a push on it could not be observed";
+      return;
     }
 
     // Push while the camera films.
@@ -456,10 +463,43 @@ struct Exploration::Impl {
       }
       seen[bt.id] = s;
     }
-    if (parent_before && !seen.count(parent)) {
-      if (auto after = d.range_sensor.Capture(top_view); after.ok()) {
-        if (StayedStill(*parent_before, *after.value, m, parent)) {
+    // Bodies without marks, by their outlines in the top range images.
+    std::map<std::string, double> outline_sigma;
+    std::map<std::string, std::string> outline_error;
+    std::set<std::string> outline_turn_unknown;
+    if (top_before) {
+      auto top_after = d.range_sensor.Capture(top_view);
+      auto by_outline = [&](const std::string& id) {
+        const model::Node* n = m.FindNode(id);
+        if (!top_after.ok()) {
+          outline_error[id] = "no top range image after the push (" + top_after.error + ")";
+          return;
+        }
+        auto t = track::TrackOutline(*top_before, *top_after.value, n->footprint, n->bbox_min.z(),
+                                     n->top_height, learn::IsRound(n->footprint));
+        if (!t.ok()) {
+          outline_error[id] = t.error;
+          return;
+        }
+        // Four points about the centroid stand in for marks.
+        Seen s;
+        const Eigen::Vector2d c = n->centroid.head<2>();
+        for (const Eigen::Vector2d& off : {Eigen::Vector2d(0.015, 0), Eigen::Vector2d(-0.015, 0),
+                                           Eigen::Vector2d(0, 0.015), Eigen::Vector2d(0, -0.015)}) {
+          s.before.push_back(c + off);
+          s.after.push_back(motion::Apply(t.value->motion, c + off));
+        }
+        s.motion = t.value->motion;
+        seen[id] = s;
+        outline_sigma[id] = t.value->sigma_m;
+        if (!t.value->angle_known) outline_turn_unknown.insert(id);
+      };
+      if (target_unmarked) by_outline(target);
+      if (parent_unmarked && !seen.count(parent)) {
+        if (top_after.ok() && StayedStill(*top_before, *top_after.value, m, parent)) {
           seen[parent].motion = Motion2{};
+        } else {
+          by_outline(parent);
         }
       }
     }
@@ -483,6 +523,12 @@ struct Exploration::Impl {
         par_motion = Motion2{};
       } else if (seen.count(par) && seen[par].motion) {
         par_motion = seen[par].motion;
+        // A round outline does not show its turn: of a carrier that moved,
+        // the child's motion relative to it is not known.
+        if (outline_turn_unknown.count(par) && par_motion->t.norm() > 0.001) {
+          par_motion.reset();
+          outline_error[par] = "it is round and moved, and its outline does not show how it turned";
+        }
       }
       model::PushEvidence ev;
       ev.direction = plan.value->direction;
@@ -514,6 +560,14 @@ struct Exploration::Impl {
           friction_from_work = FrictionFromWork(*pushed.value, bt, n->footprint);
         }
       }
+      // Followed by its outline: how far the contact point went along the
+      // push, over the finger's travel, stands in for the end speed.
+      if (outline_sigma.count(id) && cs.motion && pushed.value->travel_after_contact_m > 0) {
+        const Eigen::Vector2d c = ev.point.head<2>();
+        obs.end_speed_ratio = std::clamp((motion::Apply(*cs.motion, c) - c).dot(ev.direction) /
+                                             pushed.value->travel_after_contact_m,
+                                         0.0, 1.0);
+      }
       // Stopped against a neighbour, not by a bound of its own: no evidence of bounds.
       if ((obs.end_speed_ratio < 0.3 || obs.blocked) && cs.motion) {
         const model::Node* n = m.FindNode(id);
@@ -537,13 +591,19 @@ struct Exploration::Impl {
       }
       obs.touched = pushed.value->touched;
       obs.direction = Rotate(-par_since.theta, ev.direction);
+      obs.turn_seen = !outline_turn_unknown.count(id);
+      obs.extra_sigma_m = std::hypot(outline_sigma.count(id) ? outline_sigma[id] : 0.0,
+                                     outline_sigma.count(par) ? outline_sigma[par] : 0.0);
       if (!cs.motion) {
-        as.failure = "saw " + std::to_string(cs.before.size()) +
-                     " of its marks before and after the push (needs 2)";
+        as.failure = outline_error.count(id)
+                         ? "its outline in the top range images: " + outline_error[id]
+                         : "saw " + std::to_string(cs.before.size()) +
+                               " of its marks before and after the push (needs 2)";
         // Where it went is not known now: pushing again would be blind.
         as.given_up = true;
       } else if (!par_motion) {
-        as.failure = "its parent's motion was not seen (no marks on " + par + ")";
+        as.failure = "its parent's motion was not seen (no marks on " + par +
+                     (outline_error.count(par) ? "; its outline: " + outline_error[par] : "") + ")";
       } else {
         ev.relative_motion = motion::Compose(motion::Inverse(*par_motion), *cs.motion);
         for (std::size_t k = 0; k < cs.before.size(); ++k)

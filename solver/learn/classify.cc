@@ -121,7 +121,8 @@ Fits FitAll(const std::vector<const PushObservation*>& u, const ChildShape& shap
   // Each push's residual noise: the mark noise and the scale error of its motion.
   std::vector<double> sig(K), var(K);
   for (int k = 0; k < K; ++k) {
-    var[k] = o.sigma_m * o.sigma_m + std::pow(o.scale_error * u[k]->world_motion_m, 2);
+    var[k] = o.sigma_m * o.sigma_m + std::pow(o.scale_error * u[k]->world_motion_m, 2) +
+             u[k]->extra_sigma_m * u[k]->extra_sigma_m;
     sig[k] = std::sqrt(var[k]);
   }
   for (const auto* p : u) f.n += 2 * static_cast<int>(p->before.size());
@@ -282,6 +283,12 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
         return unsettled(NextPush::kOtherDirection,
                          "slid straight along the push without turning: a rail, or a round free "
                          "object the finger could not turn; needs a push in another direction");
+      const bool turn_unseen =
+          std::any_of(u.begin(), u.end(), [](const PushObservation* p) { return !p->turn_seen; });
+      if (turn_unseen && MaxDirectionSpread(u) < o.min_direction_change_rad)
+        return unsettled(NextPush::kOtherDirection,
+                         "slid along one line, and its turn could not be seen: a rail, or a free "
+                         "object; needs a push in another direction");
       // A short slide leaves the direction uncertain: slide it along the rail.
       double longest = 0;
       for (const auto& mo : c.motions) longest = std::max(longest, mo.t.norm());

@@ -46,6 +46,12 @@ struct PushObservation {
   /// How far the child's marks moved in the world: the mark-to-world mapping's
   /// scale error (ClassifyOptions::scale_error) grows with it.
   double world_motion_m = 0.0;
+  /// Uncertainty of each point beyond the marks' noise: the child's or its
+  /// carrier's motion came from the outline in range images, not from marks.
+  double extra_sigma_m = 0.0;
+  /// false when a turn could not have been seen (a round body followed by its
+  /// outline): sliding without turning then says nothing about a rail.
+  bool turn_seen = true;
 };
 
 /// What the object looks like to the classifier, as last observed.

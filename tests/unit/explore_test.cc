@@ -93,17 +93,26 @@ TEST(ExploreTest, PushesPerObjectStayWithinTheBudget) {
   EXPECT_LE(pushes, 1.5 * objects);
 }
 
-TEST(ExploreTest, HiddenMarksLeaveEveryArcUnknownWithTheReason) {
+TEST(ExploreTest, WithEveryMarkHiddenOutlinesStandInAndNoArcIsWrong) {
+  // The camera sees no mark: what the pushes did comes from the outlines in
+  // the top range images, coarser than marks. Each arc is then right, or
+  // unknown with the reason; the model is not complete.
   scene::Scene s = scene::DefaultScene();
   s.devices.faults.occluded_marks = 1.0;
   const Explored e = Explore(s);
   EXPECT_FALSE(e.out.model.complete);
-  for (const auto& a : e.out.model.arcs) {
-    if (a.kind != model::ArcKind::kSupport) continue;
-    EXPECT_EQ(a.constraint.type, ConstraintType::kUnknown) << a.child;
-    ASSERT_TRUE(a.constraint.reason);
-    EXPECT_NE(a.constraint.reason->find("marks"), std::string::npos) << *a.constraint.reason;
+  int right = 0;
+  for (const auto& a : e.score.arcs) {
+    if (a.type_right && a.parent_right) {
+      ++right;
+      continue;
+    }
+    EXPECT_EQ(a.found, ConstraintType::kUnknown) << a.truth_id << " -> " << a.node_id;
+    const model::Arc* arc = a.node_id.empty() ? nullptr : e.out.model.SupportOf(a.node_id);
+    ASSERT_TRUE(arc && arc->constraint.reason) << a.truth_id;
+    EXPECT_FALSE(arc->constraint.reason->empty());
   }
+  std::printf("hidden_marks_arcs_right=%d/%zu\n", right, e.score.arcs.size());
 }
 
 TEST(ExploreTest, FaultsNeverGiveAConfidentWrongClass) {

@@ -1,0 +1,193 @@
+#include "solver/track/outline_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "solver/motion/rigid_fit.h"
+
+namespace hv::track {
+namespace {
+
+using Points = std::vector<Eigen::Vector2d>;
+
+double DistanceToPolygon(const Polygon2& poly, const Eigen::Vector2d& p) {
+  if (PolygonContains(poly, p)) return 0.0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Eigen::Vector2d a = poly[i], b = poly[(i + 1) % poly.size()];
+    const Eigen::Vector2d ab = b - a;
+    const double t =
+        std::clamp(ab.squaredNorm() > 0 ? (p - a).dot(ab) / ab.squaredNorm() : 0.0, 0.0, 1.0);
+    best = std::min(best, (a + t * ab - p).norm());
+  }
+  return best;
+}
+
+struct IcpResult {
+  model::Motion2 motion;
+  double score = std::numeric_limits<double>::infinity();  // truncated squared distances
+  double rms = 0;
+  int inliers = 0;
+};
+
+// Point-to-point ICP from `start`, trimmed at `cutoff`: pairs farther apart
+// are left out of the fit, and count `cutoff`^2 in the score.
+IcpResult Icp(const Points& src, const Points& dst, model::Motion2 m, bool rotate, double cutoff) {
+  IcpResult r;
+  std::vector<int> nearest(src.size());
+  std::vector<double> d2(src.size());
+  for (int it = 0; it < 30; ++it) {
+    for (std::size_t i = 0; i < src.size(); ++i) {
+      const Eigen::Vector2d q = motion::Apply(m, src[i]);
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t j = 0; j < dst.size(); ++j) {
+        const double dd = (dst[j] - q).squaredNorm();
+        if (dd < best) best = dd, nearest[i] = static_cast<int>(j);
+      }
+      d2[i] = best;
+    }
+    // Trim at three times the median distance (at least the cutoff's half).
+    std::vector<double> sorted = d2;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double keep2 = std::min(
+        cutoff * cutoff, std::max(9.0 * sorted[sorted.size() / 2], 0.25 * cutoff * cutoff));
+    Eigen::Vector2d cs = Eigen::Vector2d::Zero(), cd = Eigen::Vector2d::Zero();
+    int n = 0;
+    for (std::size_t i = 0; i < src.size(); ++i) {
+      if (d2[i] > keep2) continue;
+      cs += src[i];
+      cd += dst[nearest[i]];
+      ++n;
+    }
+    if (n < 3) break;
+    cs /= n;
+    cd /= n;
+    model::Motion2 next;
+    if (rotate) {
+      double sxx = 0, sxy = 0;  // sum of dot and cross products about the centroids
+      for (std::size_t i = 0; i < src.size(); ++i) {
+        if (d2[i] > keep2) continue;
+        const Eigen::Vector2d a = src[i] - cs, b = dst[nearest[i]] - cd;
+        sxx += a.dot(b);
+        sxy += a.x() * b.y() - a.y() * b.x();
+      }
+      next.theta = std::atan2(sxy, sxx);
+    }
+    next.t = cd - Eigen::Rotation2Dd(next.theta) * cs;
+    const bool settled = (next.t - m.t).norm() < 1e-6 && std::abs(next.theta - m.theta) < 1e-6;
+    m = next;
+    if (settled) break;
+  }
+  r.motion = m;
+  r.score = 0;
+  double sum2 = 0;
+  for (const auto& p : src) {
+    const Eigen::Vector2d q = motion::Apply(m, p);
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& d : dst) best = std::min(best, (d - q).squaredNorm());
+    r.score += std::min(best, cutoff * cutoff);
+    if (best < cutoff * cutoff) sum2 += best, ++r.inliers;
+  }
+  r.rms = r.inliers > 0 ? std::sqrt(sum2 / r.inliers) : std::numeric_limits<double>::infinity();
+  return r;
+}
+
+Eigen::Vector2d Mean(const Points& p) {
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (const auto& q : p) c += q;
+  return p.empty() ? c : c / static_cast<double>(p.size());
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> OutlinePoints(const RangeImage& image, const Polygon2& region,
+                                           double margin_m, double base_height_m,
+                                           double top_height_m, const OutlineOptions& o) {
+  Points out;
+  const int w = image.intrinsics.width, h = image.intrinsics.height;
+  if (region.size() < 3 || image.depth_m.size() != static_cast<std::size_t>(w) * h) return out;
+  auto z_at = [&](int u, int v) {
+    return image.HasReturn(u, v) ? image.WorldPoint(u, v).z()
+                                 : std::numeric_limits<double>::quiet_NaN();
+  };
+  auto on_top = [&](double z) { return std::abs(z - top_height_m) <= o.height_band_m; };
+  for (int v = 1; v + 1 < h; ++v) {
+    for (int u = 1; u + 1 < w; ++u) {
+      if (!image.HasReturn(u, v)) continue;
+      const Eigen::Vector3d p = image.WorldPoint(u, v);
+      const bool side =
+          p.z() > base_height_m + o.height_band_m && p.z() < top_height_m - o.height_band_m;
+      if (!(side || on_top(p.z())) || DistanceToPolygon(region, p.head<2>()) > margin_m) continue;
+      if (side) {  // a vertical side: it lies on the outline
+        out.push_back(p.head<2>());
+        continue;
+      }
+      // The edge lies between this pixel and a lower neighbour: half a
+      // pixel towards it, at the top's depth (without this, outlines sit
+      // half a pixel inside the top, differently once the body turns).
+      const double depth = image.At(u, v);
+      for (const auto& [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        const double z = z_at(u + du, v + dv);
+        if (std::isnan(z) || z >= top_height_m - o.height_band_m) continue;
+        const Eigen::Vector3d half(0.5 * du * depth / image.intrinsics.fx,
+                                   0.5 * dv * depth / image.intrinsics.fy, 0.0);
+        out.push_back(p.head<2>() + (image.world_T_sensor.linear() * half).head<2>());
+      }
+    }
+  }
+  return out;
+}
+
+Result<OutlineMotion> TrackOutline(const RangeImage& before, const RangeImage& after,
+                                   const Polygon2& footprint, double base_height_m,
+                                   double top_height_m, bool round, const OutlineOptions& o) {
+  using R = Result<OutlineMotion>;
+  const Points src = OutlinePoints(before, footprint, 0.004, base_height_m, top_height_m, o);
+  const Points dst =
+      OutlinePoints(after, footprint, o.search_radius_m, base_height_m, top_height_m, o);
+  if (static_cast<int>(src.size()) < o.min_points || static_cast<int>(dst.size()) < o.min_points)
+    return R::Fail("its outline showed " + std::to_string(std::min(src.size(), dst.size())) +
+                   " range pixels (needs " + std::to_string(o.min_points) + ")");
+  const double cutoff = 0.003;
+  // Starting points: no motion, and the shift of the outlines' means; for a
+  // body that can turn, each at angles 15 degrees apart over a half turn.
+  std::vector<IcpResult> fits;
+  const Eigen::Vector2d shift = Mean(dst) - Mean(src);
+  for (const Eigen::Vector2d& t0 : {Eigen::Vector2d::Zero().eval(), shift}) {
+    for (int k = round ? 0 : -6; k <= (round ? 0 : 6); ++k) {
+      model::Motion2 start;
+      start.theta = k * M_PI / 12;
+      const Eigen::Vector2d c = Mean(src);
+      start.t = c + t0 - Eigen::Rotation2Dd(start.theta) * c;  // turn about the outline's mean
+      fits.push_back(Icp(src, dst, start, !round, cutoff));
+    }
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& f : fits) best = std::min(best, f.score);
+  // A symmetric outline fits as well turned by a quarter or a half turn: of
+  // the fits as good as the best, the one that turned least.
+  const IcpResult* chosen = nullptr;
+  for (const auto& f : fits) {
+    if (f.score > 1.1 * best + 1e-12) continue;
+    if (!chosen || std::abs(motion::WrapAngle(f.motion.theta)) <
+                       std::abs(motion::WrapAngle(chosen->motion.theta)))
+      chosen = &f;
+  }
+  if (chosen->inliers < o.min_points || chosen->rms > o.max_rms_m)
+    return R::Fail("its outline did not fit after the push (" + std::to_string(chosen->inliers) +
+                   " of " + std::to_string(src.size()) + " pixels within 3 mm)");
+  OutlineMotion out;
+  out.motion = chosen->motion;
+  out.motion.theta = motion::WrapAngle(out.motion.theta);
+  out.rms_m = chosen->rms;
+  out.points = static_cast<int>(src.size());
+  // Pixel quantisation along a straight edge is correlated: about one pixel
+  // in eight is an independent look.
+  out.sigma_m =
+      std::max(o.min_sigma_m, chosen->rms * std::sqrt(8.0 / std::max(8, chosen->inliers)));
+  out.angle_known = !round;
+  return R::Ok(out);
+}
+
+}  // namespace hv::track

@@ -1,0 +1,54 @@
+#pragma once
+// The rigid 2-D motion of a body whose marks cannot be seen (a carrier whose
+// top is covered by what it carries), from two range images of the same view
+// taken before and after a push: its outline (the sides the sensor sees, and
+// where its top drops to something lower) is fitted from one image to the
+// other (trimmed ICP, several starting angles). It is coarser than the marks (the range sensor's
+// pixels are millimetres wide), so it comes with its own uncertainty.
+
+#include <vector>
+
+#include "solver/core/footprint.h"
+#include "solver/core/result.h"
+#include "solver/core/sensor_data.h"
+#include "solver/model/model.h"
+
+namespace hv::track {
+
+struct OutlineOptions {
+  double height_band_m = 0.004;   ///< a return this close below the top is the top
+  double search_radius_m = 0.07;  ///< how far the body may have gone during the push
+  int min_points = 24;            ///< fewer outline pixels: the outline tells nothing
+  double max_rms_m = 0.002;       ///< a worse fit is not this body
+  /// The least uncertainty claimed for a moved point: outline_test's random
+  /// boxes land their corners 0.52 mm RMS from the truth.
+  double min_sigma_m = 4e-4;
+};
+
+struct OutlineMotion {
+  model::Motion2 motion;
+  double rms_m = 0;         ///< point-to-point residual of the fit
+  int points = 0;           ///< outline pixels of the body before the push
+  double sigma_m = 0;       ///< standard deviation of a point moved by `motion`
+  bool angle_known = true;  ///< false for a round outline: its turn cannot be seen
+};
+
+/// A body's outline in one image, within `region` grown by `margin_m`: the
+/// returns on its vertical sides (between its base and top, `height_band_m`
+/// away from both), and its top's edges: returns within the band of
+/// `top_height_m` with a 4-neighbour lower by more than the band (a drop, not
+/// an occlusion by something higher), one point per such neighbour, halfway
+/// to it. World x, y.
+std::vector<Eigen::Vector2d> OutlinePoints(const RangeImage& image, const Polygon2& region,
+                                           double margin_m, double base_height_m,
+                                           double top_height_m, const OutlineOptions& options = {});
+
+/// The motion of the body with footprint `footprint` (in `before`), standing
+/// on `base_height_m` with its top at `top_height_m`, between the two images. `round`: the
+/// footprint is a disk, whose outline does not show a turn; the motion then has no rotation.
+Result<OutlineMotion> TrackOutline(const RangeImage& before, const RangeImage& after,
+                                   const Polygon2& footprint, double base_height_m,
+                                   double top_height_m, bool round,
+                                   const OutlineOptions& options = {});
+
+}  // namespace hv::track

@@ -1,0 +1,172 @@
+// Outline tracking: the motion of a body without visible marks, from two
+// emulated top-view range images, against the motion the scene was given.
+#include "solver/track/outline_tracker.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "devices/range_sensor/range_sensor.h"
+#include "solver/motion/rigid_fit.h"
+
+namespace hv::track {
+namespace {
+
+// The range sensor's pixels are 1.5 mm x 3.1 mm on the table seen from the
+// top view: a fit over the whole outline lands within half the coarser one
+// (over 60 random boxes the worst corner was 1.3 mm off, most under 0.7 mm).
+constexpr double kPointToleranceM = 0.0015;
+
+RangeImage TopImage(const scene::Scene& s) {
+  const world::Snapshot w = world::SnapshotAtRest(s);
+  devices::EmulatedRangeSensor sensor([&] { return w; }, s.devices.range_sensor, s.Seed());
+  auto r = sensor.Capture(*devices::StandardViewpoint("top"));
+  EXPECT_TRUE(r.ok()) << r.error;
+  return r.ok() ? *r.value : RangeImage{};
+}
+
+Polygon2 BoxFootprint(const scene::SceneObject& o) {
+  const double c = std::cos(o.pose.yaw), sn = std::sin(o.pose.yaw);
+  const double hx = o.shape.box_size.x() / 2, hy = o.shape.box_size.y() / 2;
+  Polygon2 p;
+  for (const auto& [x, y] : {std::pair{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}})
+    p.push_back({o.pose.x + c * x - sn * y, o.pose.y + sn * x + c * y});
+  return p;
+}
+
+// The largest distance between where the fitted and the true motion put the
+// footprint's corners.
+double CornerError(const Polygon2& corners, const model::Motion2& fitted, const scene::Pose2& from,
+                   const scene::Pose2& to) {
+  model::Motion2 truth;
+  truth.theta = to.yaw - from.yaw;
+  const Eigen::Vector2d a(from.x, from.y), b(to.x, to.y);
+  truth.t = b - Eigen::Rotation2Dd(truth.theta) * a;
+  double worst = 0;
+  for (const auto& p : corners)
+    worst = std::max(worst, (motion::Apply(fitted, p) - motion::Apply(truth, p)).norm());
+  return worst;
+}
+
+scene::Scene OneBox(double sx, double sy, double h, const scene::Pose2& pose, std::int64_t seed) {
+  scene::Scene s;
+  s.name = "outline";
+  scene::SceneObject o;
+  o.id = "box";
+  o.shape = scene::Shape::Box(sx, sy, h);
+  o.pose = pose;
+  o.mass = 0.3;
+  s.objects = {o};
+  s.seed = seed;
+  return s;
+}
+
+TEST(OutlineTest, ARandomlyMovedBoxIsFoundWhereItWent) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  double worst = 0, sum2 = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const double sx = 0.05 + 0.05 * std::abs(u(rng)), sy = 0.03 + 0.04 * std::abs(u(rng));
+    const scene::Pose2 from{0.1 * u(rng), 0.1 * u(rng), M_PI * u(rng)};
+    const scene::Pose2 to{from.x + 0.04 * u(rng), from.y + 0.04 * u(rng), from.yaw + 0.6 * u(rng)};
+    const scene::Scene a = OneBox(sx, sy, 0.04, from, trial + 1);
+    const scene::Scene b = OneBox(sx, sy, 0.04, to, trial + 100);
+    const Polygon2 fp = BoxFootprint(a.objects[0]);
+    auto m = TrackOutline(TopImage(a), TopImage(b), fp, 0.0, 0.04, /*round=*/false);
+    ASSERT_TRUE(m.ok()) << "trial " << trial << ": " << m.error;
+    const double e = CornerError(fp, m.value->motion, from, to);
+    worst = std::max(worst, e);
+    sum2 += e * e;
+    EXPECT_LT(e, kPointToleranceM) << "trial " << trial;
+    EXPECT_GE(m.value->sigma_m, 4e-4);
+    EXPECT_LT(m.value->sigma_m, kPointToleranceM);
+  }
+  std::printf("outline_corner_error_mm_rms=%.3f max=%.3f\n", std::sqrt(sum2 / 60) * 1e3,
+              worst * 1e3);
+}
+
+TEST(OutlineTest, ABoxThatStayedStillHasNoMotionAndACoveredTopStillShowsItsOutline) {
+  // A carrier with a smaller block on it, pushed by 25 mm and turned by 0.3 rad.
+  const scene::Pose2 from{-0.05, 0.03, 0.2}, to{-0.03, 0.045, 0.5};
+  auto with_top = [](const scene::Pose2& p, std::int64_t seed) {
+    scene::Scene s = OneBox(0.10, 0.07, 0.03, p, seed);
+    scene::SceneObject top;
+    top.id = "top";
+    top.on = "box";
+    top.shape = scene::Shape::Box(0.06, 0.05, 0.03);
+    top.pose = {p.x + 0.005, p.y, p.yaw + 0.4};
+    top.mass = 0.1;
+    s.objects.push_back(top);
+    return s;
+  };
+  const scene::Scene a = with_top(from, 1), b = with_top(to, 2), still = with_top(from, 3);
+  const Polygon2 fp = BoxFootprint(a.objects[0]);
+  auto moved = TrackOutline(TopImage(a), TopImage(b), fp, 0.0, 0.03, false);
+  ASSERT_TRUE(moved.ok()) << moved.error;
+  EXPECT_LT(CornerError(fp, moved.value->motion, from, to), kPointToleranceM);
+  auto stayed = TrackOutline(TopImage(a), TopImage(still), fp, 0.0, 0.03, false);
+  ASSERT_TRUE(stayed.ok()) << stayed.error;
+  EXPECT_LT(CornerError(fp, stayed.value->motion, from, from), kPointToleranceM);
+}
+
+TEST(OutlineTest, ACarrierWhoseTopIsHiddenGetsNoWrongMotion) {
+  // A block under a larger disk that overhangs it on every side: no return
+  // comes from its top, and the overhang hides most of its sides from the
+  // top view (35 side pixels, and after the push a different part of them).
+  // The fit must then fail, saying why, rather than give a wrong motion:
+  // with the point threshold lowered to let it through, it is 6 mm off.
+  auto covered = [](const scene::Pose2& p, std::int64_t seed) {
+    scene::Scene s = OneBox(0.045, 0.04, 0.045, p, seed);
+    scene::SceneObject top;
+    top.id = "disk";
+    top.on = "box";
+    top.shape = scene::Shape::Cylinder(0.03, 0.06);
+    top.pose = {p.x, p.y, 0.0};
+    top.mass = 0.1;
+    s.objects.push_back(top);
+    return s;
+  };
+  const scene::Pose2 from{-0.15, -0.15, -1.2}, to{-0.13, -0.16, -0.9};
+  const scene::Scene a = covered(from, 4), b = covered(to, 5);
+  const Polygon2 fp = BoxFootprint(a.objects[0]);
+  auto m = TrackOutline(TopImage(a), TopImage(b), fp, 0.0, 0.045, false);
+  if (m.ok()) {
+    EXPECT_LT(CornerError(fp, m.value->motion, from, to), kPointToleranceM);
+  } else {
+    EXPECT_NE(m.error.find("did not fit"), std::string::npos) << m.error;
+  }
+}
+
+TEST(OutlineTest, ARoundBodyGivesItsShiftButNoTurnAndNothingThereIsAnError) {
+  auto disk = [](const scene::Pose2& p, std::int64_t seed) {
+    scene::Scene s;
+    s.name = "disk";
+    scene::SceneObject o;
+    o.id = "disk";
+    o.shape = scene::Shape::Cylinder(0.04, 0.03);
+    o.pose = p;
+    o.mass = 0.2;
+    s.objects = {o};
+    s.seed = seed;
+    return s;
+  };
+  const scene::Pose2 from{0.05, -0.05, 0.0}, to{0.08, -0.04, 0.7};
+  Polygon2 fp;
+  for (int k = 0; k < 16; ++k)
+    fp.push_back({from.x + 0.04 * std::cos(k * M_PI / 8), from.y + 0.04 * std::sin(k * M_PI / 8)});
+  auto m =
+      TrackOutline(TopImage(disk(from, 1)), TopImage(disk(to, 2)), fp, 0.0, 0.03, /*round=*/true);
+  ASSERT_TRUE(m.ok()) << m.error;
+  EXPECT_FALSE(m.value->angle_known);
+  EXPECT_DOUBLE_EQ(m.value->motion.theta, 0.0);
+  EXPECT_LT((m.value->motion.t - Eigen::Vector2d(0.03, 0.01)).norm(), kPointToleranceM);
+
+  // Where the model thinks a body stands 5 to 8 cm up, there is nothing.
+  auto none = TrackOutline(TopImage(disk(from, 1)), TopImage(disk(to, 2)), fp, 0.05, 0.08, true);
+  EXPECT_FALSE(none.ok());
+  EXPECT_NE(none.error.find("range pixels"), std::string::npos) << none.error;
+}
+
+}  // namespace
+}  // namespace hv::track
