@@ -604,6 +604,9 @@ struct Exploration::Impl {
       } else if (!par_motion) {
         as.failure = "its parent's motion was not seen (no marks on " + par +
                      (outline_error.count(par) ? "; its outline: " + outline_error[par] : "") + ")";
+        // Neither marks nor outline follow the carrier, and the next push on
+        // this child would move it again: that would be as blind.
+        if (outline_error.count(par)) as.given_up = true;
       } else {
         ev.relative_motion = motion::Compose(motion::Inverse(*par_motion), *cs.motion);
         for (std::size_t k = 0; k < cs.before.size(); ++k)
