@@ -125,20 +125,10 @@ Answer RpcClient::Send(const Call& call, std::chrono::milliseconds timeout, bool
   q.distance = call.distance;
   q.version = call.version;
   Check(dds_write(c.request_writer.get(), &q), "dds_write request");
-  // Our writer can match the daemon's reader before that reader has matched
-  // it; a request written in between is not delivered (it is volatile). So
-  // until the daemon answers or reports progress, the same request goes
-  // again every second; the daemon takes each request id once.
-  bool heard = false;
-  auto last_write = Clock::now();
 
   auto deadline = Clock::now() + timeout;
   bool cancel_sent = false;
   while (Clock::now() < deadline) {
-    if (!heard && Clock::now() - last_write > std::chrono::seconds(1)) {
-      Check(dds_write(c.request_writer.get(), &q), "dds_write request");
-      last_write = Clock::now();
-    }
     // Interrupted: ask the daemon to cancel our job, then wait for its reply
     // (CANCELLED, or the result if it was already done).
     if (!cancel_sent && interrupted && interrupted()) {
@@ -160,7 +150,6 @@ Answer RpcClient::Send(const Call& call, std::chrono::milliseconds timeout, bool
       if (n <= 0) break;
       const auto* p = static_cast<const hv_msg_Progress*>(s[0]);
       if (info[0].valid_data && Str(p->id.requester) == requester_ && p->id.number == number) {
-        heard = true;
         if (patient) deadline = Clock::now() + timeout;
         if (on_progress) on_progress(p->fraction, Str(p->stage));
       }

@@ -8,7 +8,6 @@
 #include <deque>
 #include <mutex>
 #include <optional>
-#include <set>
 #include <stdexcept>
 #include <thread>
 
@@ -74,10 +73,6 @@ struct Daemon::Impl {
 
   std::mutex store_mutex;  // the store is used from the listener and the worker
   std::mutex mutex;        // guards the fields below and the rig
-  // Request ids taken, the latest kAnsweredKept, oldest first in the deque.
-  static constexpr std::size_t kAnsweredKept = 4096;
-  std::set<std::pair<std::string, std::int64_t>> answered;
-  std::deque<std::pair<std::string, std::int64_t>> answered_order;
   scene::Scene scene;
   std::unique_ptr<devices::EmulatedRig> rig;
   // The rig's devices as the jobs see them: each call's result is published.
@@ -241,16 +236,6 @@ Daemon::~Daemon() { impl_->Stop(); }
 
 void Daemon::Impl::Answer(const hv_msg_Request& q) {
   const std::string who = Str(q.id.requester);
-  {
-    // Clients send a request again until they hear from us (see RpcClient::Send).
-    std::lock_guard<std::mutex> lock(mutex);
-    if (!answered.insert({who, q.id.number}).second) return;
-    answered_order.push_back({who, q.id.number});
-    if (answered_order.size() > kAnsweredKept) {
-      answered.erase(answered_order.front());
-      answered_order.pop_front();
-    }
-  }
   try {
     if (auto refused = CheckRequest(q)) {  // before anything reads q.op
       spdlog::info("request {}#{} refused: {}", who, q.id.number, refused->message);
