@@ -121,11 +121,9 @@ std::optional<double> FrictionFromWork(const devices::PushRecord& r, const track
 // finger over the last `window_m` (or more) of finger travel before the
 // contact ended: a free object keeps up with the finger to the end, a bounded
 // one at its stop only turns. (Earlier stretches do not count: a free object
-// pushed near a corner first turns about a point near its centroid.)
-// How fast the body's centroid kept up with the finger at the end of the
-// contact, relative to its carrier when the carrier was tracked: a bounded
-// object at its stop drags a free carrier along, and only relative to it
-// does it stand still.
+// pushed near a corner first turns about a point near its centroid.) Relative
+// to its carrier when the carrier was tracked: a bounded object at its stop
+// drags a free carrier along, and only relative to it does it stand still.
 std::optional<double> EndSpeedRatio(const devices::PushRecord& r,
                                     const std::vector<CameraFrame>& frames,
                                     const track::BodyTrack& body, const track::BodyTrack* carrier,
@@ -346,8 +344,11 @@ struct Exploration::Impl {
     std::string top_error = "the range sensor could not be moved to the top view";
     if ((parent_unmarked || target_unmarked) && d.manipulator.MoveSensorTo(top_view).ok()) {
       auto img = d.range_sensor.Capture(top_view);
-      if (img.ok()) top_before = *img.value;
-      if (!img.ok()) top_error = img.error;
+      if (img.ok()) {
+        top_before = *img.value;
+      } else {
+        top_error = img.error;
+      }
     }
     if (target_unmarked && !top_before) {
       st.given_up = true;
