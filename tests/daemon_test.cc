@@ -171,9 +171,9 @@ TEST_F(DaemonTest, JobsWaitInTheQueueAndRunInOrderWhileHeartbeatsKeepTheirClient
   // daemon's heartbeats for queued jobs keep it from giving up.
   ChildProcess third({BinPath("hvctl"), "--domain", domain_, "--timeout", "1", "scan"});
   ASSERT_TRUE(StateShows(status, "; 2 queued")) << status().out;
-  EXPECT_EQ(first.Wait(120), 0) << first.Stderr();
-  EXPECT_EQ(second.Wait(120), 0) << second.Stderr();
-  EXPECT_EQ(third.Wait(120), 0) << third.Stderr();
+  EXPECT_EQ(first.Wait(120), 0) << first.Stderr() << "\nhvd:\n" << daemon_->Stderr();
+  EXPECT_EQ(second.Wait(120), 0) << second.Stderr() << "\nhvd:\n" << daemon_->Stderr();
+  EXPECT_EQ(third.Wait(120), 0) << third.Stderr() << "\nhvd:\n" << daemon_->Stderr();
   EXPECT_NE(third.Stderr().find("queued: 2 job(s) ahead, running explore for "), std::string::npos)
       << third.Stderr();
   // All three were stored, in the order they ran: the scan is the last.
@@ -296,7 +296,8 @@ bool StderrShows(const ChildProcess& p, const std::string& text) {
 
 TEST_F(DaemonTest, ThreeSimulatorsJoinLateRunTheSameVersionAndRebuildOnANewOne) {
   StartDaemon();
-  ASSERT_EQ(Hvctl({"explore"}).exit_code, 0);
+  const auto explore = Hvctl({"explore"});
+  ASSERT_EQ(explore.exit_code, 0) << explore.err << "\nhvd:\n" << daemon_->Stderr();
   // They join after version 1 was published, and get it at once.
   std::vector<std::unique_ptr<ChildProcess>> sims;
   for (int i = 0; i < 3; ++i)
