@@ -13,6 +13,7 @@ constexpr double kContinuationShare =
 constexpr double kBridgeShare = 0.1;       // a second object under this share of a cross-section
 constexpr int kConcaveCellsForPlane = 10;  // concave edge cells that make a contact plane
 constexpr int kFlushBandVoxels = 1;        // "flush with the outline below": within one voxel
+constexpr int kStrayReachVoxels = 4;       // ragged edge cells of a taller neighbour: this near it
 
 double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
@@ -49,6 +50,51 @@ SliceMask Dilate(const SliceMask& m, int band) {
         for (int d = std::max(0, j - band); d <= std::min(m.ny - 1, j + band); ++d)
           out.in[d * m.nx + i] = 1;
   return out;
+}
+
+// What of `rest` (one object's cells in a slice, a taller neighbour's
+// columns `column` just taken from it) belongs with the neighbour: the
+// carving leaves the lower slices of a body a voxel or two wider than higher
+// up, and those edge cells stayed behind. They are the rest's cells near the
+// column that do not lie beyond the column's face towards the rest's body
+// (its cells beyond the column's reach): the rest's own face against the
+// column lies beyond it and stays. A rest with no body beyond the reach is
+// left whole.
+SliceMask StraysOfColumn(const SliceMask& rest, const SliceMask& column) {
+  const int nx = rest.nx;
+  const SliceMask near = Dilate(column, kStrayReachVoxels);
+  SliceMask strays{rest.nx, rest.ny, std::vector<std::uint8_t>(rest.in.size(), 0)};
+  Eigen::Vector2d body = Eigen::Vector2d::Zero(), middle = Eigen::Vector2d::Zero();
+  int n_body = 0, n_column = 0;
+  std::vector<Eigen::Vector2d> candidates, column_cells;
+  for (std::size_t c = 0; c < rest.in.size(); ++c) {
+    const Eigen::Vector2d cell(static_cast<int>(c) % nx, static_cast<int>(c) / nx);
+    if (column.in[c]) column_cells.push_back(cell), middle += cell, ++n_column;
+    if (!rest.in[c]) continue;
+    if (near.in[c]) {
+      candidates.push_back(cell);
+    } else {
+      body += cell;
+      ++n_body;
+    }
+  }
+  if (n_body == 0 || n_column == 0) return strays;
+  const Eigen::Vector2d towards_body = (body / n_body - middle / n_column).normalized();
+  if (!towards_body.allFinite()) return strays;
+  double face = -INFINITY;
+  for (const Eigen::Vector2d& cell : column_cells) face = std::max(face, towards_body.dot(cell));
+  for (const Eigen::Vector2d& cell : candidates)
+    if (towards_body.dot(cell) < face)
+      strays.in[static_cast<int>(cell.y()) * nx + static_cast<int>(cell.x())] = 1;
+  return strays;
+}
+
+// Too small, too thin or too flat to be an object: carving noise along edges
+// or a ragged top layer (a fragment, joined to what it touches most).
+bool IsFragment(int voxels, const Eigen::Vector2i& extent, int own_layers,
+                const DecomposeOptions& o) {
+  return voxels < o.min_object_voxels || extent.minCoeff() < o.min_thickness_voxels ||
+         own_layers < o.min_height_voxels;
 }
 
 double ShareWithin(const std::vector<int>& cells, const SliceMask& dilated) {
@@ -160,6 +206,13 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
     int k_split = 0;  // where it first showed as a cross-section of its own
   };
   std::vector<Building> objects;
+  // A taller neighbour split from the object below it: what it took from
+  // (`from`) and its cross-section where it split (`column`).
+  struct Split {
+    int from = -1, neighbour = -1, k = 0;
+    SliceMask column;
+  };
+  std::vector<Split> splits;
 
   std::vector<int> comp(slice);
   for (int k = 0; k < nz; ++k) {
@@ -246,6 +299,7 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
             for (int kk = objects[main].k_base; kk < k; ++kk)
               for (int c : cells)
                 if (owner[kk * slice + c] == main) owner[kk * slice + c] = assign;
+            splits.push_back({main, assign, k, c_mask});
           } else {
             objects.push_back({main, k, k});
           }
@@ -256,6 +310,47 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
         }
       }
       for (int c : cells) owner[k * slice + c] = assign;
+    }
+  }
+
+  // The ragged edge cells a real taller neighbour (not a fragment, see below:
+  // big enough, thick enough, rising min_height_voxels above where it split)
+  // left in the lower slices of what it split from, or of what that split
+  // from, when one of those is a real object too.
+  std::vector<int> top_of(objects.size(), -1), voxels_of(objects.size(), 0);
+  std::vector<Eigen::Vector2i> lo_of(objects.size(), Eigen::Vector2i(nx, ny)),
+      hi_of(objects.size(), Eigen::Vector2i(-1, -1));
+  for (int k = 0; k < nz; ++k)
+    for (std::size_t c = 0; c < slice; ++c) {
+      const int ob = owner[k * slice + c];
+      if (ob < 0) continue;
+      const Eigen::Vector2i cell(static_cast<int>(c) % nx, static_cast<int>(c) / nx);
+      top_of[ob] = k;
+      ++voxels_of[ob];
+      lo_of[ob] = lo_of[ob].cwiseMin(cell);
+      hi_of[ob] = hi_of[ob].cwiseMax(cell);
+    }
+  auto real = [&](int ob) {
+    return !IsFragment(voxels_of[ob], hi_of[ob] - lo_of[ob] + Eigen::Vector2i::Ones(),
+                       top_of[ob] - objects[ob].k_split + 1, o);
+  };
+  std::vector<int> split_from(objects.size(), -1);
+  for (const Split& sp : splits) split_from[sp.neighbour] = sp.from;
+  for (const Split& sp : splits) {
+    if (!real(sp.neighbour)) continue;
+    std::vector<std::uint8_t> lineage(objects.size(), 0);
+    bool lower_object = false;  // not only the ragged top layer of something below
+    for (int ob = sp.from; ob >= 0; ob = split_from[ob]) lineage[ob] = 1, lower_object |= real(ob);
+    if (!lower_object) continue;
+    for (int kk = objects[sp.neighbour].k_base; kk < sp.k; ++kk) {
+      SliceMask rest{nx, ny, std::vector<std::uint8_t>(slice, 0)};
+      for (std::size_t c = 0; c < slice; ++c) {
+        const int who = owner[kk * slice + c];
+        rest.in[c] = who >= 0 && lineage[who];
+      }
+      const SliceMask strays = StraysOfColumn(rest, sp.column);
+      for (std::size_t c = 0; c < slice; ++c)
+        if (strays.in[c]) owner[kk * slice + c] = sp.neighbour;
     }
   }
 
@@ -292,8 +387,7 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
     const Eigen::Vector2i ext = cmax[ob] - cmin[ob] + Eigen::Vector2i::Ones();
     // Layers of its own: a taller neighbour must rise above what it was split from.
     const int own_layers = top_slice[ob] - objects[ob].k_split + 1;
-    return count[ob] < o.min_object_voxels || ext.minCoeff() < o.min_thickness_voxels ||
-           own_layers < o.min_height_voxels;
+    return IsFragment(count[ob], ext, own_layers, o);
   };
   std::vector<int> remap(n_obj, -1);  // -1 kept, >= 0 merged into, -2 dropped
   for (int ob = 0; ob < n_obj; ++ob) {

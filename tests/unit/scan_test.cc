@@ -17,6 +17,7 @@ namespace {
 
 constexpr double kCentroidTolM = 0.002;
 constexpr double kMinIoU = 0.9;
+constexpr double kVoxelM = 0.6 / 256;  // the carving's default voxel
 
 Result<scan::ScanOutput> Scan(devices::EmulatedRig& rig, const std::string& name) {
   return RunScan({rig.range_sensor(), rig.camera(), rig.manipulator()}, name);
@@ -64,6 +65,75 @@ TEST(ScanTest, MarksOnEachTopAreFound) {
                         .norm());
       EXPECT_LT(best, 0.001) << node.id;
     }
+  }
+}
+
+// How far (m) a polygon's vertices reach outside an axis-aligned rectangle.
+double ReachOutside(const Polygon2& poly, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  double worst = 0;
+  for (const Eigen::Vector2d& v : poly)
+    worst = std::max(worst, (v - v.cwiseMax(lo).cwiseMin(hi)).norm());
+  return worst;
+}
+
+// A low box flush against a taller one: the carving leaves the lower slices
+// of the taller a voxel or two wider than its upper ones, and those cells
+// once stayed with the low box, whose footprint then covered both (random-36:
+// the planner pushed into empty space and called the box fixed). Each scanned
+// footprint must keep within two voxels (4.7 mm) of its own box, both ways
+// round, along x and along y.
+TEST(ScanTest, ALowBoxFlushAgainstATallerOneKeepsItsOwnFootprint) {
+  struct Pair {
+    Eigen::Vector3d tall, low;  // sizes
+    bool low_on_the_right;
+    bool along_y;
+  };
+  const Pair pairs[] = {{{0.0875, 0.0318, 0.0243}, {0.0473, 0.0318, 0.0153}, true, false},
+                        {{0.0615, 0.0327, 0.0461}, {0.0223, 0.0327, 0.0280}, true, false},
+                        {{0.0500, 0.0400, 0.0400}, {0.0600, 0.0400, 0.0200}, false, false},
+                        {{0.0800, 0.0350, 0.0300}, {0.0450, 0.0350, 0.0150}, true, true}};
+  for (const Pair& pair : pairs) {
+    scene::Scene s = scene::DefaultScene();
+    s.name = "flush-pair";
+    s.objects.resize(2);
+    const double side = pair.low_on_the_right ? 1.0 : -1.0;
+    const double x_tall = 0.05, x_low = x_tall + side * 0.5 * (pair.tall.x() + pair.low.x());
+    const std::pair<Eigen::Vector3d, double> boxes[] = {{pair.tall, x_tall}, {pair.low, x_low}};
+    std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> rects;
+    for (int i = 0; i < 2; ++i) {
+      scene::SceneObject& o = s.objects[i];
+      o.id = i == 0 ? "tall" : "low";
+      o.on = scene::kFloorId;
+      Eigen::Vector2d centre(boxes[i].second, -0.1), half = boxes[i].first.head<2>() / 2;
+      if (pair.along_y) centre = Eigen::Vector2d(-0.1, centre.x()), std::swap(half.x(), half.y());
+      o.shape = pair.along_y
+                    ? scene::Shape::Box(boxes[i].first.y(), boxes[i].first.x(), boxes[i].first.z())
+                    : scene::Shape::Box(boxes[i].first.x(), boxes[i].first.y(), boxes[i].first.z());
+      o.pose = {centre.x(), centre.y(), 0.0};
+      o.mass = 0.2;
+      o.constraint = {};
+      rects.emplace_back(centre - half, centre + half);
+    }
+    devices::EmulatedRig rig(s);
+    const auto out = Scan(rig, s.name);
+    ASSERT_TRUE(out.ok()) << out.error;
+    int objects = 0;
+    for (const auto& node : out.value->model.nodes) {
+      if (node.kind != model::NodeKind::kObject) continue;
+      ++objects;
+      // Its box: the one whose centre is nearer.
+      const Eigen::Vector2d c = node.centroid.head<2>();
+      const int i = (c - 0.5 * (rects[0].first + rects[0].second)).norm() <
+                            (c - 0.5 * (rects[1].first + rects[1].second)).norm()
+                        ? 0
+                        : 1;
+      const double reach = ReachOutside(node.footprint, rects[i].first, rects[i].second);
+      std::printf("%s %s along %s: footprint reaches %.1f mm outside its box\n",
+                  s.objects[i].id.c_str(), pair.low_on_the_right ? "(low right)" : "(low left)",
+                  pair.along_y ? "y" : "x", reach * 1e3);
+      EXPECT_LT(reach, 2 * kVoxelM) << s.objects[i].id;
+    }
+    EXPECT_EQ(objects, 2);
   }
 }
 
