@@ -311,6 +311,21 @@ struct Exploration::Impl {
     }
     std::optional<Stopwatch> plan_watch(std::in_place, &timing.plan_s);
     auto plan = learn::PlanPush(m, target, intent, o.planner);
+    // A push through the centroid along a rail, a bound or a doubted slowdown
+    // may be out of reach (a neighbour on the side the finger must come
+    // from): one within 40 degrees of it tests the same side (the classifier
+    // pairs pushes within 45 degrees).
+    if (!plan.ok() && !manual && intent.kind == learn::PushIntent::Kind::kThroughCentroid) {
+      for (double turn : {0.35, -0.35, 0.7, -0.7}) {
+        learn::PushIntent turned = intent;
+        turned.direction = Rotate(turn, intent.direction);
+        auto alternative = learn::PlanPush(m, target, turned, o.planner);
+        if (alternative.ok()) {
+          plan = std::move(alternative);
+          break;
+        }
+      }
+    }
     plan_watch.reset();
     if (manual && manual->start) {
       // As asked: from this point, along the direction or towards the centroid.

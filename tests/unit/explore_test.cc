@@ -93,6 +93,21 @@ TEST(ExploreTest, PushesPerObjectStayWithinTheBudget) {
   EXPECT_LE(pushes, 1.5 * objects);
 }
 
+TEST(ExploreTest, ACheckPushOutOfReachIsTurnedRatherThanGivenUp) {
+  // random-33: a free block flush against a lower one on an axis. Pushed
+  // off-centre it turns away and slows; the push through its centroid that
+  // would tell a bound from a turn needs the finger where the neighbour
+  // stands. A direction within 40 degrees tests the same side. The scene as
+  // the generator made it (hveval random-scene 33), kept.
+  const scene::Scene s =
+      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/random-33-check-push-blocked.json");
+  const Explored e = Explore(s);
+  for (const auto& a : e.score.arcs)
+    EXPECT_TRUE(a.Right(kRailTolRad, kAxisTolM))
+        << a.truth_id << ": true " << ToString(a.truth) << ", found " << ToString(a.found);
+  EXPECT_TRUE(e.out.model.complete);
+}
+
 TEST(ExploreTest, WithEveryMarkHiddenOutlinesStandInAndNoArcIsWrong) {
   // The camera sees no mark: what the pushes did comes from the outlines in
   // the top range images, coarser than marks. Each arc is then right, or
