@@ -94,6 +94,9 @@ Scene RandomScene(std::uint64_t seed, const RandomSceneOptions& options) {
       base.pose.yaw = 0.0;
       base.pose.x = cx - 0.06;
       base.pose.y = cy;
+      // An axis through its centre moves with it (it was set at the old pose).
+      if (base.constraint.axis_center)
+        base.constraint.axis_center = Eigen::Vector2d(base.pose.x, base.pose.y);
       SceneObject n;
       n.id = "obj" + std::to_string(next_id++);
       n.shape =
