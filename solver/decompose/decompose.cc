@@ -13,6 +13,8 @@ constexpr double kContinuationShare =
 constexpr double kBridgeShare = 0.1;       // a second object under this share of a cross-section
 constexpr int kConcaveCellsForPlane = 10;  // concave edge cells that make a contact plane
 constexpr int kFlushBandVoxels = 1;        // "flush with the outline below": within one voxel
+constexpr int kOverhangRaggedSlices = 6;   // an overhang's ragged underside: this many slices
+constexpr double kPiecesFill = 0.9;        // pieces of one cross-section fill this much of it
 constexpr int kStrayReachVoxels = 4;       // ragged edge cells of a taller neighbour: this near it
 
 double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -202,8 +204,9 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
   std::vector<int> owner(slice * nz, -1);
   struct Building {
     int parent = -1;
-    int k_base = 0;   // lowest slice
-    int k_split = 0;  // where it first showed as a cross-section of its own
+    int k_base = 0;          // lowest slice
+    int k_split = 0;         // where it first showed as a cross-section of its own
+    bool overhangs = false;  // wider than what carries it where it began
   };
   std::vector<Building> objects;
   // A taller neighbour split from the object below it: what it took from
@@ -250,25 +253,43 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
         if (ob >= 0) below[ob].push_back(static_cast<int>(c));
       }
     }
-    for (const auto& cells : components) {
+    // Each cross-section's main support below (the object it overlaps most),
+    // or -1, and whether it bridges to a second one.
+    std::vector<int> main_of(components.size(), -1);
+    std::vector<int> bridged_of(components.size(), 0);
+    for (std::size_t q = 0; q < components.size() && k > 0; ++q) {
       std::map<int, int> overlap;
-      for (int c : cells) {
-        if (k > 0 && owner[(k - 1) * slice + c] >= 0) ++overlap[owner[(k - 1) * slice + c]];
-      }
+      for (int c : components[q])
+        if (owner[(k - 1) * slice + c] >= 0) ++overlap[owner[(k - 1) * slice + c]];
+      if (overlap.empty()) continue;
+      int main = overlap.begin()->first;
+      for (const auto& [ob, n] : overlap)
+        if (n > overlap[main]) main = ob;
+      main_of[q] = main;
+      for (const auto& [ob, n] : overlap)
+        bridged_of[q] += ob != main && n > kBridgeShare * components[q].size();
+    }
+    // The cross-sections on one support, together: a gap that the carving
+    // cut through an object (a grazing ray) splits its cross-section, and the
+    // pieces together still have the outline below.
+    std::map<int, SliceMask> pieces_on;
+    for (std::size_t q = 0; q < components.size(); ++q) {
+      if (main_of[q] < 0 || bridged_of[q] > 0) continue;
+      SliceMask& m = pieces_on[main_of[q]];
+      if (m.in.empty()) m = {nx, ny, std::vector<std::uint8_t>(slice, 0)};
+      for (int c : components[q]) m.in[c] = 1;
+    }
+    for (std::size_t comp_i = 0; comp_i < components.size(); ++comp_i) {
+      const std::vector<int>& cells = components[comp_i];
       int assign;
-      if (overlap.empty()) {
+      if (main_of[comp_i] < 0) {
         // Only the floor layer may start an object: anything else with
         // nothing under it cannot stand (rim artefacts where no view reached).
         if (k > 0) continue;
         assign = static_cast<int>(objects.size());
         objects.push_back({-1, k, k});
       } else {
-        int main = overlap.begin()->first;
-        for (const auto& [ob, n] : overlap)
-          if (n > overlap[main]) main = ob;
-        int bridged = 0;
-        for (const auto& [ob, n] : overlap)
-          bridged += ob != main && n > kBridgeShare * cells.size();
+        const int main = main_of[comp_i], bridged = bridged_of[comp_i];
         SliceMask b_mask{nx, ny, std::vector<std::uint8_t>(slice, 0)},
             c_mask{nx, ny, std::vector<std::uint8_t>(slice, 0)};
         const auto& b_cells = below[main];
@@ -276,8 +297,26 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
         for (int c : cells) c_mask.in[c] = 1;
         const double c_in_b = ShareWithin(cells, Dilate(b_mask, o.outline_band_voxels));
         const double b_in_c = ShareWithin(b_cells, Dilate(c_mask, o.outline_band_voxels));
+        // The pieces must also fill nearly as much as below: a carrier's
+        // ragged top layer beside what stands on it does not.
+        double b_in_pieces = 0;
+        if (bridged == 0) {
+          const SliceMask& pieces = pieces_on[main];
+          const auto filled = std::count(pieces.in.begin(), pieces.in.end(), 1);
+          if (filled >= kPiecesFill * static_cast<double>(b_cells.size()))
+            b_in_pieces = ShareWithin(b_cells, Dilate(pieces, o.outline_band_voxels));
+        }
         if (bridged == 0 && c_in_b >= kContinuationShare && b_in_c >= kContinuationShare) {
           assign = main;  // the same outline: the same object
+        } else if (bridged == 0 && c_in_b >= kContinuationShare &&
+                   b_in_pieces >= kContinuationShare) {
+          assign = main;  // a piece of the same outline
+        } else if (bridged == 0 && objects[main].overhangs &&
+                   k - objects[main].k_split <= kOverhangRaggedSlices) {
+          // Just above where an object began wider than its carrier: no view
+          // sees under an overhang, so the carving of its underside is ragged
+          // and the cross-section grows and shrinks for a few slices.
+          assign = main;
         } else if (bridged == 0 && c_in_b >= kContinuationShare) {
           // Smaller than what is below: standing on it, or a taller neighbour
           // flush against its outline.
@@ -306,7 +345,7 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
         } else {
           assign = static_cast<int>(
               objects.size());  // overhanging or bridging: carried by the main support
-          objects.push_back({main, k, k});
+          objects.push_back({main, k, k, bridged == 0});
         }
       }
       for (int c : cells) owner[k * slice + c] = assign;

@@ -137,6 +137,27 @@ TEST(ScanTest, ALowBoxFlushAgainstATallerOneKeepsItsOwnFootprint) {
   }
 }
 
+// random-10 (kept as the generator made it): a wider cylinder on a narrower
+// one. No view sees under the overhang, so the carving of the upper one's
+// underside is ragged for a few slices, and higher up a grazing ray cut a gap
+// through its cross-section. Each once started an object of its own: the
+// scan found 11 objects for 6. Now every object is found once, on the right
+// carrier.
+TEST(ScanTest, AnOverhangAndAGapInACrossSectionStartNoObject) {
+  const scene::Scene s =
+      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/random-10-overhang.json");
+  devices::EmulatedRig rig(s);
+  const auto out = Scan(rig, s.name);
+  ASSERT_TRUE(out.ok()) << out.error;
+  const auto score = hv::testing::ScoreScan(s, rig.TruthForEvaluation(), *out.value);
+  std::printf("%s\n", score.Line(s.name).c_str());
+  EXPECT_EQ(score.found_objects, score.expected_objects);
+  EXPECT_EQ(score.matched, score.expected_objects);
+  EXPECT_EQ(score.parents_right, score.expected_objects);
+  EXPECT_TRUE(score.adjacency_right && score.free_arcs_right);
+  EXPECT_LT(score.max_centroid_error_m, 0.003);
+}
+
 TEST(ScanTest, AllInvalidRangeImagesFailWithAReason) {
   scene::Scene s = scene::DefaultScene();
   s.devices.range_sensor.dropout = 1.0;
