@@ -62,9 +62,9 @@ SliceMask Dilate(const SliceMask& m, int band) {
 // (its cells beyond the column's reach): the rest's own face against the
 // column lies beyond it and stays. A rest with no body beyond the reach is
 // left whole.
-SliceMask StraysOfColumn(const SliceMask& rest, const SliceMask& column) {
+// `near`: the column dilated by kStrayReachVoxels (the same for every slice).
+SliceMask StraysOfColumn(const SliceMask& rest, const SliceMask& column, const SliceMask& near) {
   const int nx = rest.nx;
-  const SliceMask near = Dilate(column, kStrayReachVoxels);
   SliceMask strays{rest.nx, rest.ny, std::vector<std::uint8_t>(rest.in.size(), 0)};
   Eigen::Vector2d body = Eigen::Vector2d::Zero(), middle = Eigen::Vector2d::Zero();
   int n_body = 0, n_column = 0;
@@ -297,19 +297,19 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
         for (int c : cells) c_mask.in[c] = 1;
         const double c_in_b = ShareWithin(cells, Dilate(b_mask, o.outline_band_voxels));
         const double b_in_c = ShareWithin(b_cells, Dilate(c_mask, o.outline_band_voxels));
-        // The pieces must also fill nearly as much as below: a carrier's
-        // ragged top layer beside what stands on it does not.
-        double b_in_pieces = 0;
-        if (bridged == 0) {
+        // With other pieces on the same object: they and this one together
+        // against the outline below. They must also fill nearly as much as
+        // below: a carrier's ragged top layer beside what stands on it does not.
+        auto pieces_continue = [&] {
           const SliceMask& pieces = pieces_on[main];
           const auto filled = std::count(pieces.in.begin(), pieces.in.end(), 1);
-          if (filled >= kPiecesFill * static_cast<double>(b_cells.size()))
-            b_in_pieces = ShareWithin(b_cells, Dilate(pieces, o.outline_band_voxels));
-        }
+          return filled > static_cast<std::ptrdiff_t>(cells.size()) &&
+                 filled >= kPiecesFill * static_cast<double>(b_cells.size()) &&
+                 ShareWithin(b_cells, Dilate(pieces, o.outline_band_voxels)) >= kContinuationShare;
+        };
         if (bridged == 0 && c_in_b >= kContinuationShare && b_in_c >= kContinuationShare) {
           assign = main;  // the same outline: the same object
-        } else if (bridged == 0 && c_in_b >= kContinuationShare &&
-                   b_in_pieces >= kContinuationShare) {
+        } else if (bridged == 0 && c_in_b >= kContinuationShare && pieces_continue()) {
           assign = main;  // a piece of the same outline
         } else if (bridged == 0 && objects[main].overhangs &&
                    k - objects[main].k_split <= kOverhangRaggedSlices) {
@@ -381,13 +381,14 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
     bool lower_object = false;  // not only the ragged top layer of something below
     for (int ob = sp.from; ob >= 0; ob = split_from[ob]) lineage[ob] = 1, lower_object |= real(ob);
     if (!lower_object) continue;
+    const SliceMask near = Dilate(sp.column, kStrayReachVoxels);
     for (int kk = objects[sp.neighbour].k_base; kk < sp.k; ++kk) {
       SliceMask rest{nx, ny, std::vector<std::uint8_t>(slice, 0)};
       for (std::size_t c = 0; c < slice; ++c) {
         const int who = owner[kk * slice + c];
         rest.in[c] = who >= 0 && lineage[who];
       }
-      const SliceMask strays = StraysOfColumn(rest, sp.column);
+      const SliceMask strays = StraysOfColumn(rest, sp.column, near);
       for (std::size_t c = 0; c < slice; ++c)
         if (strays.in[c]) owner[kk * slice + c] = sp.neighbour;
     }
