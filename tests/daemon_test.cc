@@ -54,8 +54,8 @@ class DaemonTest : public ::testing::Test {
     ASSERT_EQ(up.exit_code, 0) << up.err << daemon_->Stderr();
   }
   testing::CommandResult Hvctl(std::vector<std::string> args, double timeout_s = 120) {
-    // 60 s of silence: under ThreadSanitizer on 2 cores a job can go quiet for
-    // more than 20 s (the tsan pass timed out an explore at 20 s).
+    // 60 s of silence: with 20 s, an explore under ThreadSanitizer on 2 cores
+    // ran out of patience in two CI runs.
     std::vector<std::string> argv = {BinPath("hvctl"), "--domain", domain_, "--timeout", "60"};
     argv.insert(argv.end(), args.begin(), args.end());
     return RunCommand(argv, timeout_s);

@@ -61,8 +61,7 @@ SliceMask Dilate(const SliceMask& m, int band) {
 // column that do not lie beyond the column's face towards the rest's body
 // (its cells beyond the column's reach): the rest's own face against the
 // column lies beyond it and stays. A rest with no body beyond the reach is
-// left whole.
-// `near`: the column dilated by kStrayReachVoxels (the same for every slice).
+// left whole. `near` is the column dilated by kStrayReachVoxels.
 SliceMask StraysOfColumn(const SliceMask& rest, const SliceMask& column, const SliceMask& near) {
   const int nx = rest.nx;
   SliceMask strays{rest.nx, rest.ny, std::vector<std::uint8_t>(rest.in.size(), 0)};
@@ -91,12 +90,38 @@ SliceMask StraysOfColumn(const SliceMask& rest, const SliceMask& column, const S
   return strays;
 }
 
+// What an object holds: its voxels, highest slice and the cells its columns span.
+struct Extent {
+  int voxels = 0, top = -1;
+  Eigen::Vector2i lo{std::numeric_limits<int>::max(), std::numeric_limits<int>::max()};
+  Eigen::Vector2i hi{-1, -1};
+};
+
+std::vector<Extent> MeasureObjects(const std::vector<int>& owner, int n_obj, int nx, int ny,
+                                   int nz) {
+  std::vector<Extent> e(n_obj);
+  const std::size_t slice = static_cast<std::size_t>(nx) * ny;
+  for (int k = 0; k < nz; ++k)
+    for (std::size_t c = 0; c < slice; ++c) {
+      const int ob = owner[k * slice + c];
+      if (ob < 0) continue;
+      const Eigen::Vector2i cell(static_cast<int>(c) % nx, static_cast<int>(c) / nx);
+      ++e[ob].voxels;
+      e[ob].top = k;
+      e[ob].lo = e[ob].lo.cwiseMin(cell);
+      e[ob].hi = e[ob].hi.cwiseMax(cell);
+    }
+  return e;
+}
+
 // Too small, too thin or too flat to be an object: carving noise along edges
-// or a ragged top layer (a fragment, joined to what it touches most).
-bool IsFragment(int voxels, const Eigen::Vector2i& extent, int own_layers,
-                const DecomposeOptions& o) {
-  return voxels < o.min_object_voxels || extent.minCoeff() < o.min_thickness_voxels ||
-         own_layers < o.min_height_voxels;
+// or a ragged top layer (a fragment, joined to what it touches most). Layers
+// of its own count from `k_split`: a taller neighbour must rise above what it
+// was split from.
+bool IsFragment(const Extent& e, int k_split, const DecomposeOptions& o) {
+  const Eigen::Vector2i extent = e.hi - e.lo + Eigen::Vector2i::Ones();
+  return e.voxels < o.min_object_voxels || extent.minCoeff() < o.min_thickness_voxels ||
+         e.top - k_split + 1 < o.min_height_voxels;
 }
 
 double ShareWithin(const std::vector<int>& cells, const SliceMask& dilated) {
@@ -356,23 +381,9 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
   // big enough, thick enough, rising min_height_voxels above where it split)
   // left in the lower slices of what it split from, or of what that split
   // from, when one of those is a real object too.
-  std::vector<int> top_of(objects.size(), -1), voxels_of(objects.size(), 0);
-  std::vector<Eigen::Vector2i> lo_of(objects.size(), Eigen::Vector2i(nx, ny)),
-      hi_of(objects.size(), Eigen::Vector2i(-1, -1));
-  for (int k = 0; k < nz; ++k)
-    for (std::size_t c = 0; c < slice; ++c) {
-      const int ob = owner[k * slice + c];
-      if (ob < 0) continue;
-      const Eigen::Vector2i cell(static_cast<int>(c) % nx, static_cast<int>(c) / nx);
-      top_of[ob] = k;
-      ++voxels_of[ob];
-      lo_of[ob] = lo_of[ob].cwiseMin(cell);
-      hi_of[ob] = hi_of[ob].cwiseMax(cell);
-    }
-  auto real = [&](int ob) {
-    return !IsFragment(voxels_of[ob], hi_of[ob] - lo_of[ob] + Eigen::Vector2i::Ones(),
-                       top_of[ob] - objects[ob].k_split + 1, o);
-  };
+  const std::vector<Extent> unmerged =
+      MeasureObjects(owner, static_cast<int>(objects.size()), nx, ny, nz);
+  auto real = [&](int ob) { return !IsFragment(unmerged[ob], objects[ob].k_split, o); };
   std::vector<int> split_from(objects.size(), -1);
   for (const Split& sp : splits) split_from[sp.neighbour] = sp.from;
   for (const Split& sp : splits) {
@@ -397,20 +408,13 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
   // Fragments (too small or too thin to be an object: carving noise along
   // edges) join the real object they touch most; with none, they go.
   const int n_obj = static_cast<int>(objects.size());
-  std::vector<int> count(n_obj, 0);
-  std::vector<Eigen::Vector2i> cmin(n_obj, Eigen::Vector2i(nx, ny)),
-      cmax(n_obj, Eigen::Vector2i(-1, -1));
-  std::vector<int> top_slice(n_obj, -1);
+  const std::vector<Extent> extent = MeasureObjects(owner, n_obj, nx, ny, nz);
   std::map<std::pair<int, int>, int> touching;
   for (int k = 0; k < nz; ++k) {
     for (int j = 0; j < ny; ++j) {
       for (int i = 0; i < nx; ++i) {
         const int ob = owner[k * slice + j * nx + i];
         if (ob < 0) continue;
-        ++count[ob];
-        top_slice[ob] = std::max(top_slice[ob], k);
-        cmin[ob] = cmin[ob].cwiseMin(Eigen::Vector2i(i, j));
-        cmax[ob] = cmax[ob].cwiseMax(Eigen::Vector2i(i, j));
         const int nb[3] = {i + 1 < nx ? owner[k * slice + j * nx + i + 1] : -1,
                            j + 1 < ny ? owner[k * slice + (j + 1) * nx + i] : -1,
                            k + 1 < nz ? owner[(k + 1) * slice + j * nx + i] : -1};
@@ -423,15 +427,10 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
       }
     }
   }
-  auto fragment = [&](int ob) {
-    const Eigen::Vector2i ext = cmax[ob] - cmin[ob] + Eigen::Vector2i::Ones();
-    // Layers of its own: a taller neighbour must rise above what it was split from.
-    const int own_layers = top_slice[ob] - objects[ob].k_split + 1;
-    return IsFragment(count[ob], ext, own_layers, o);
-  };
+  auto fragment = [&](int ob) { return IsFragment(extent[ob], objects[ob].k_split, o); };
   std::vector<int> remap(n_obj, -1);  // -1 kept, >= 0 merged into, -2 dropped
   for (int ob = 0; ob < n_obj; ++ob) {
-    if (count[ob] == 0) {
+    if (extent[ob].voxels == 0) {
       remap[ob] = -2;
       continue;
     }
