@@ -345,25 +345,51 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
         } else if (bridged == 0 && c_in_b >= kContinuationShare) {
           // Smaller than what is below: standing on it, or a taller neighbour
           // flush against its outline.
-          SliceMask outside = b_mask;
-          for (auto& x : outside.in) x = !x;
-          const SliceMask near_outside = Dilate(outside, kFlushBandVoxels);
-          int boundary = 0, flush = 0;
-          for (int c : cells) {
-            const int ci = c % nx, cj = c / nx;
-            if (c_mask.at(ci + 1, cj) && c_mask.at(ci - 1, cj) && c_mask.at(ci, cj + 1) &&
-                c_mask.at(ci, cj - 1))
-              continue;
-            ++boundary;
-            flush += near_outside.in[c];
-          }
+          // The share of the cross-section's boundary cells within a voxel of
+          // the outside of `under` (an object's cells in a lower slice).
+          auto flush_with = [&](const SliceMask& under, int band = kFlushBandVoxels) {
+            SliceMask outside = under;
+            for (auto& x : outside.in) x = !x;
+            const SliceMask near_outside = Dilate(outside, band);
+            int boundary = 0, flush = 0;
+            for (int c : cells) {
+              const int ci = c % nx, cj = c / nx;
+              if (c_mask.at(ci + 1, cj) && c_mask.at(ci - 1, cj) && c_mask.at(ci, cj + 1) &&
+                  c_mask.at(ci, cj - 1))
+                continue;
+              ++boundary;
+              flush += near_outside.in[c];
+            }
+            return boundary > 0 ? static_cast<double>(flush) / boundary : 0.0;
+          };
           assign = static_cast<int>(objects.size());
-          if (boundary > 0 && flush >= o.flush_fraction * boundary) {
-            objects.push_back({objects[main].parent, objects[main].k_base, k});
-            for (int kk = objects[main].k_base; kk < k; ++kk)
-              for (int c : cells)
-                if (owner[kk * slice + c] == main) owner[kk * slice + c] = assign;
-            splits.push_back({main, assign, k, c_mask});
+          if (flush_with(b_mask) >= o.flush_fraction) {
+            // What it splits from: where the lower body's top is ragged, the
+            // slice pass may have started a part a layer or so thick on it
+            // (too few layers to be an object). When the cross-section is
+            // flush with that part's carrier too, it stands beside the
+            // carrier, not on it (random-21: a box 17 mm taller beside a low
+            // one became a box on it).
+            std::vector<int> chain{main};
+            while (objects[chain.back()].parent >= 0 &&
+                   k - objects[chain.back()].k_split < o.min_height_voxels) {
+              const int carrier = objects[chain.back()].parent;
+              const int k_under = objects[chain.back()].k_base - 1;
+              SliceMask under{nx, ny, std::vector<std::uint8_t>(slice, 0)};
+              for (std::size_t c = 0; c < slice && k_under >= 0; ++c)
+                under.in[c] = owner[k_under * slice + c] == carrier;
+              // A slice further down, which the carving leaves a voxel wider.
+              if (k_under < 0 || flush_with(under, kFlushBandVoxels + 1) < o.flush_fraction) break;
+              chain.push_back(carrier);
+            }
+            const int from = chain.back();
+            objects.push_back({objects[from].parent, objects[from].k_base, k});
+            for (int kk = objects[from].k_base; kk < k; ++kk)
+              for (int c : cells) {
+                int& own = owner[kk * slice + c];
+                if (std::find(chain.begin(), chain.end(), own) != chain.end()) own = assign;
+              }
+            splits.push_back({from, assign, k, c_mask});
           } else {
             objects.push_back({main, k, k});
           }

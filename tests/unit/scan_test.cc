@@ -137,6 +137,28 @@ TEST(ScanTest, ALowBoxFlushAgainstATallerOneKeepsItsOwnFootprint) {
   }
 }
 
+// A taller box flush beside a low one whose top the carving left ragged:
+// the slice pass started a part a layer thick on the low box's top, and the
+// taller box, flush with that part, split from it and so stood on the low box
+// (random-21: 17 mm taller, random-27: 7 mm; kept as the generator made them,
+// since the pair alone, away from the other objects' shadows, scans right).
+TEST(ScanTest, ATallerBoxBesideARaggedLowTopStandsOnTheFloor) {
+  for (const char* name :
+       {"random-21-taller-beside-ragged-top.json", "random-27-taller-beside-ragged-top.json"}) {
+    const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/" + name);
+    devices::EmulatedRig rig(s);
+    const auto out = Scan(rig, s.name);
+    ASSERT_TRUE(out.ok()) << out.error;
+    const auto score = hv::testing::ScoreScan(s, rig.TruthForEvaluation(), *out.value);
+    std::printf("%s\n", score.Line(s.name).c_str());
+    EXPECT_EQ(score.found_objects, score.expected_objects) << name;
+    EXPECT_EQ(score.matched, score.expected_objects) << name;
+    EXPECT_EQ(score.parents_right, score.expected_objects) << name;
+    EXPECT_TRUE(score.adjacency_right && score.free_arcs_right) << name;
+    EXPECT_LT(score.max_centroid_error_m, 0.003) << name;
+  }
+}
+
 // random-10 (kept as the generator made it): a wider cylinder on a narrower
 // one. No view sees under the overhang, so the carving of the upper one's
 // underside is ragged for a few slices, and higher up a grazing ray cut a gap
