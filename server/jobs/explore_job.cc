@@ -27,6 +27,7 @@ struct ArcState {
   learn::Verdict verdict;
   std::string failure;  // why the last push told nothing, if it did not
   bool given_up = false;
+  std::string bounded_by;  // a neighbour that stopped it where its bound would be
 };
 
 std::string Fmt(const char* f, double a, double b = 0, double c = 0) {
@@ -584,7 +585,11 @@ struct Exploration::Impl {
                                              pushed.value->travel_after_contact_m,
                                          0.0, 1.0);
       }
-      // Stopped against a neighbour, not by a bound of its own: no evidence of bounds.
+      // Stopped against a neighbour, not by a bound of its own: no evidence of
+      // bounds. Unless a bound already stopped it the other way: then this
+      // side's limit is the neighbour, as far as the model can tell.
+      const bool other_side = as.verdict.constraint.type == ConstraintType::kBounded &&
+                              as.verdict.next == learn::NextPush::kBoundedSide;
       if ((obs.end_speed_ratio < 0.3 || obs.blocked) && cs.motion) {
         const model::Node* n = m.FindNode(id);
         const Polygon2 moved = learn::MovePolygon(n->footprint, *cs.motion);
@@ -598,10 +603,20 @@ struct Exploration::Impl {
           const Polygon2 there = it != seen.end() && it->second.motion
                                      ? learn::MovePolygon(other.footprint, *it->second.motion)
                                      : other.footprint;
-          if (decompose::ConvexDistance(moved, there) < o.neighbour_contact_m) {
-            obs.end_speed_ratio = 1.0;
-            obs.blocked = false;
-            as.failure = "stopped against " + other.id;
+          // The force limit stops it only against a neighbour ahead: one it
+          // stood flush against and was pushed away from is still as near.
+          // A slowdown may be a turn into a neighbour beside it.
+          const Eigen::Vector2d ahead =
+              learn::PolygonCentroid(there) - learn::PolygonCentroid(moved);
+          if ((!obs.blocked || ahead.dot(ev.direction) > 0) &&
+              decompose::ConvexDistance(moved, there) < o.neighbour_contact_m) {
+            if (other_side) {
+              as.bounded_by = other.id;
+            } else {
+              obs.end_speed_ratio = 1.0;
+              obs.blocked = false;
+              as.failure = "stopped against " + other.id;
+            }
           }
         }
       }
@@ -680,6 +695,9 @@ struct Exploration::Impl {
       c.direction = Rotate(par_now.theta, c.direction);
       c.center = motion::Apply(par_now, c.center);
       if (!as.failure.empty() && !as.verdict.settled) c.reason = as.failure;
+      if (c.type == ConstraintType::kBounded && !as.bounded_by.empty())
+        c.reason = (c.reason ? *c.reason + "; " : std::string()) + "its limit towards " +
+                   as.bounded_by + " is where " + as.bounded_by + " stands";
       // Friction x weight from the quasi-static force of a free slide.
       if ((c.type == ConstraintType::kFree || c.type == ConstraintType::kBounded) && id == target &&
           !pushed.value->blocked) {

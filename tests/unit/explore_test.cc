@@ -108,6 +108,31 @@ TEST(ExploreTest, ACheckPushOutOfReachIsTurnedRatherThanGivenUp) {
   EXPECT_TRUE(e.out.model.complete);
 }
 
+TEST(ExploreTest, ABoundedBoxPushedAwayFromItsFlushNeighbourIsBounded) {
+  // random-27's bounded box stands flush beside a free one. Pushed away from
+  // it, the box met its bound, and the force limit stopped the finger; but the
+  // box, turned a little, was still within 3 mm of its neighbour, so the stop
+  // was put down to the neighbour and the box called free at 0.88. Only a
+  // neighbour ahead of the push can stop it at the force limit. Pushed back
+  // the other way, the box does stop against its neighbour, and that side's
+  // limit is taken to be where the neighbour stands.
+  const scene::Scene s =
+      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/random-27-flush-pairs.json");
+  const Explored e = Explore(s);
+  bool seen = false;
+  for (const auto& a : e.score.arcs) {
+    if (a.truth_id != "obj0") continue;
+    seen = true;
+    EXPECT_TRUE(a.Right(kRailTolRad, kAxisTolM))
+        << "true " << ToString(a.truth) << ", found " << ToString(a.found);
+    const model::Arc* arc = e.out.model.SupportOf(a.node_id);
+    ASSERT_TRUE(arc && arc->constraint.reason);
+    EXPECT_NE(arc->constraint.reason->find("is where"), std::string::npos)
+        << *arc->constraint.reason;
+  }
+  EXPECT_TRUE(seen);
+}
+
 TEST(ExploreTest, WithEveryMarkHiddenOutlinesStandInAndNoArcIsWrong) {
   // The camera sees no mark: what the pushes did comes from the outlines in
   // the top range images, coarser than marks. Each arc is then right, or

@@ -144,7 +144,7 @@ TEST(ScanTest, ALowBoxFlushAgainstATallerOneKeepsItsOwnFootprint) {
 // since the pair alone, away from the other objects' shadows, scans right).
 TEST(ScanTest, ATallerBoxBesideARaggedLowTopStandsOnTheFloor) {
   for (const char* name :
-       {"random-21-taller-beside-ragged-top.json", "random-27-taller-beside-ragged-top.json"}) {
+       {"random-21-taller-beside-ragged-top.json", "random-27-flush-pairs.json"}) {
     const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/" + name);
     devices::EmulatedRig rig(s);
     const auto out = Scan(rig, s.name);
