@@ -17,12 +17,14 @@ constexpr std::uint8_t kBehindOtherUnit = 4;
 // the strips they cannot see behind objects wherever the top view has no
 // return (beyond the table's edge).
 constexpr int kNeighboursToFill = 6;  // of 8: a dropout hole the top view's surroundings close
+constexpr int kOpenRayWindow = 2;     // a side view's open ray: no return within 2 pixels
 
 struct PreparedView {
   const RangeImage* image;
   Eigen::Matrix3d r;  // sensor_T_world rotation
   Eigen::Vector3d t;
   std::vector<std::uint8_t> floor_hit;  // the return lies on the floor plane
+  std::vector<std::uint8_t> open_ray;   // no return anywhere near: nothing in range
 };
 
 // Convex (+): body with free space above and beside. Concave (-): free space
@@ -121,6 +123,7 @@ Result<Volume> CarveVolume(const std::vector<const RangeImage*>& views, const Vo
     PreparedView pv{img,
                     img->world_T_sensor.inverse().linear(),
                     img->world_T_sensor.inverse().translation(),
+                    {},
                     {}};
     pv.floor_hit.assign(img->depth_m.size(), 0);
     for (int v = 0; v < img->intrinsics.height; ++v) {
@@ -131,6 +134,24 @@ Result<Volume> CarveVolume(const std::vector<const RangeImage*>& views, const Vo
         if (std::abs(p.x()) <= o.workspace_m.x() / 2 && std::abs(p.y()) <= o.workspace_m.y() / 2)
           top = std::max(top, p.z());
         pv.floor_hit[static_cast<std::size_t>(v) * img->intrinsics.width + u] = p.z() < floor_band;
+      }
+    }
+    // A side view's ray with no return in a whole neighbourhood went past
+    // everything, off the table: it crossed free space (else the top view's
+    // perspective shadow of a tall object near the table's edge, which no
+    // side view returns from, stays body). A single pixel without return
+    // amid returns is a dropout, which says nothing.
+    pv.open_ray.assign(img->depth_m.size(), 0);
+    if (!prepared.empty() && o.open_rays) {
+      const int w = img->intrinsics.width, h = img->intrinsics.height;
+      for (int v = kOpenRayWindow; v + kOpenRayWindow < h; ++v) {
+        for (int u = kOpenRayWindow; u + kOpenRayWindow < w; ++u) {
+          bool any = false;
+          for (int dv = -kOpenRayWindow; dv <= kOpenRayWindow && !any; ++dv)
+            for (int du = -kOpenRayWindow; du <= kOpenRayWindow && !any; ++du)
+              any = img->HasReturn(u + du, v + dv);
+          pv.open_ray[static_cast<std::size_t>(v) * w + u] = !any;
+        }
       }
     }
     prepared.push_back(std::move(pv));
@@ -198,7 +219,10 @@ Result<Volume> CarveVolume(const std::vector<const RangeImage*>& views, const Vo
               if (p.z() >= top_filled.depth_m[px] - band) evidence[idx] |= kBehindTop;
               continue;
             }
-            if (d <= 0) continue;  // no return: this view says nothing here
+            if (d <= 0) {
+              if (pv.open_ray[px]) evidence[idx] |= kSeenFree;
+              continue;  // else no return: this view says nothing here
+            }
             // Rays that end on the floor cross free space all the way down.
             const double margin = pv.floor_hit[px] ? 0.0 : band;
             std::uint8_t& e = evidence[idx];

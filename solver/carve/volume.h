@@ -27,6 +27,11 @@ struct VolumeOptions {
   double max_height_m = 0.3;              ///< the grid never grows taller
   double headroom_m = 0.01;               ///< above the highest return
   double depth_noise_m = 0.0003;          ///< the sensor's, widens the surface band
+  /// A side view's pixel with no return anywhere within two pixels is a ray
+  /// that met nothing (past the table's edge) and carves free space. True of
+  /// a sensor that returns nothing only there or by random dropout, as the
+  /// emulated one; a sensor with occlusion shadows (structured light) needs false.
+  bool open_rays = true;
   bool IsValid(std::string* why) const;
 };
 

@@ -180,6 +180,23 @@ TEST(ScanTest, AnOverhangAndAGapInACrossSectionStartNoObject) {
   EXPECT_LT(score.max_centroid_error_m, 0.003);
 }
 
+// random-23 (kept as the generator made it): a box with a taller cylinder
+// on it, near the table's corner. The top view, a perspective one, hides the
+// floor beyond the stack (its shadow, outward), and the side views' rays
+// there pass everything and return nothing. Such rays once said nothing, so
+// the shadow stayed body: a ghost beside the stack that joined the box's top
+// and started an object 12 mm below the real contact plane.
+TEST(ScanTest, ATallStackNearACornerCastsNoGhost) {
+  const scene::Scene s =
+      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/random-23-stack-near-a-corner.json");
+  devices::EmulatedRig rig(s);
+  const auto out = Scan(rig, s.name);
+  ASSERT_TRUE(out.ok()) << out.error;
+  const auto score = hv::testing::ScoreScan(s, rig.TruthForEvaluation(), *out.value);
+  std::printf("%s\n", score.Line(s.name).c_str());
+  EXPECT_TRUE(score.AllRight(kCentroidTolM, kMinIoU)) << score.Line(s.name);
+}
+
 TEST(ScanTest, AllInvalidRangeImagesFailWithAReason) {
   scene::Scene s = scene::DefaultScene();
   s.devices.range_sensor.dropout = 1.0;
