@@ -687,6 +687,7 @@ struct Exploration::Impl {
       learn::ChildShape shape;
       shape.centroid = motion::Apply(motion::Inverse(par_now), n->centroid.head<2>());
       shape.round = learn::IsRound(n->footprint);
+      shape.top_seen = n->markers.size() >= 2;
       learn::ClassifyOptions co = o.classify;
       co.sigma_m = sigma_res;
       as.verdict = paper ? learn::ClassifyPaper(as.observations, shape, co)

@@ -272,6 +272,11 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
       if (shape.round) {
         k.confidence = std::min(k.confidence, o.round_fixed_confidence);
         k.reason = "round and never turned: fixed, unless an axis the finger could not turn";
+      } else if (!shape.top_seen) {
+        k.confidence = std::min(k.confidence, o.round_fixed_confidence);
+        k.reason =
+            "never turned, and its top is hidden, so it may be round: fixed, unless an axis the "
+            "finger could not turn";
       }
       break;
     }

@@ -58,6 +58,10 @@ struct PushObservation {
 struct ChildShape {
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  ///< world (parent frame)
   bool round = false;  ///< a disk-like footprint: a push's normal force passes its centre
+  /// false when its top was hidden (no marks seen on it): its footprint is
+  /// the carving's guess under what covers it, so it may be round whatever it
+  /// looks like.
+  bool top_seen = true;
 };
 
 struct ClassifyOptions {

@@ -114,6 +114,15 @@ TEST(ClassifyTest, StillnessIsFixedOnlyAfterTwoDirections) {
       {Observe({}, {1, 0}, &rng), Observe({}, {0, 1}, &rng)}, {{0.1, 0.05}, true}, Options());
   EXPECT_EQ(round.constraint.type, ConstraintType::kFixed);
   EXPECT_LE(round.constraint.confidence, 0.5);
+  // So may a body whose top was hidden: its footprint is the carving's guess
+  // (random-7 at 3x noise: a covered axis cylinder looked square, fixed at 0.98).
+  learn::ChildShape hidden = Box();
+  hidden.top_seen = false;
+  const auto covered = ClassifyByModelSelection(
+      {Observe({}, {1, 0}, &rng), Observe({}, {0, 1}, &rng)}, hidden, Options());
+  EXPECT_EQ(covered.constraint.type, ConstraintType::kFixed);
+  EXPECT_LE(covered.constraint.confidence, 0.5);
+  EXPECT_NE(covered.constraint.reason->find("hidden"), std::string::npos);
 }
 
 TEST(ClassifyTest, AStallWithAMomentIsCheckedThroughTheCentroidBeforeItCountsAsABound) {
