@@ -345,8 +345,8 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
         } else if (bridged == 0 && c_in_b >= kContinuationShare) {
           // Smaller than what is below: standing on it, or a taller neighbour
           // flush against its outline.
-          // The share of the cross-section's boundary cells within a voxel of
-          // the outside of `under` (an object's cells in a lower slice).
+          // The share of the cross-section's boundary cells within `band`
+          // voxels of the outside of `under` (an object's cells in a lower slice).
           auto flush_with = [&](const SliceMask& under, int band = kFlushBandVoxels) {
             SliceMask outside = under;
             for (auto& x : outside.in) x = !x;
