@@ -692,6 +692,7 @@ struct Exploration::Impl {
       co.sigma_m = sigma_res;
       as.verdict = paper ? learn::ClassifyPaper(as.observations, shape, co)
                          : learn::ClassifyByModelSelection(as.observations, shape, co);
+      if (!as.verdict.settled && as.verdict.next == learn::NextPush::kNone) as.given_up = true;
       model::Constraint c = as.verdict.constraint;
       c.direction = Rotate(par_now.theta, c.direction);
       c.center = motion::Apply(par_now, c.center);

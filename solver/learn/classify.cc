@@ -298,6 +298,23 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
       double longest = 0;
       for (const auto& mo : c.motions) longest = std::max(longest, mo.t.norm());
       if (longest < o.min_rail_travel_m) {
+        // Slid along it twice and still short: at the end of a rail, or held
+        // by something; more pushes would not tell its direction.
+        const auto along = std::count_if(
+            u.begin(), u.end(), [](const PushObservation* p) { return p->through_centroid; });
+        if (along >= 2) {
+          v.settled = false;
+          v.next = NextPush::kNone;
+          k.type = ConstraintType::kUnknown;
+          k.confidence = 0;
+          char buf[160];
+          std::snprintf(buf, sizeof buf,
+                        "slid at most %.1f mm without turning, %d times along it: a rail at its "
+                        "end, or held; its direction is not known",
+                        longest * 1e3, static_cast<int>(along));
+          k.reason = buf;
+          return v;
+        }
         v.next_direction = k.direction;
         for (const auto& mo : c.motions)
           if (mo.t.norm() == longest && mo.t.dot(k.direction) < 0) v.next_direction = -k.direction;

@@ -83,6 +83,8 @@ struct ClassifyOptions {
   bool IsValid(std::string* why) const;
 };
 
+/// What the arc needs next. kNone: nothing (settled), or, unsettled, no push
+/// would tell more (the arc stays unknown with its reason).
 enum class NextPush { kNone, kRetry, kOtherDirection, kBoundedSide, kAlongRail };
 
 struct Verdict {

@@ -95,6 +95,19 @@ TEST(ClassifyTest, AShortSlideAsksToSlideAlongTheRail) {
   EXPECT_FALSE(v.settled);
   EXPECT_EQ(v.next, NextPush::kAlongRail);
   EXPECT_GT(std::abs(v.next_direction.y()), 0.99);
+  // Slid along it twice more and still short (random-4: five pushes, each
+  // 1.2 mm): at a rail's end, or held. No push would tell its direction.
+  auto along = [&](const Eigen::Vector2d& dir) {
+    PushObservation p = Observe(m, dir, &rng);
+    p.through_centroid = true;
+    return p;
+  };
+  const auto stuck = ClassifyByModelSelection(
+      {Observe(m, {1, 0}, &rng), along({0, -1}), along({0, 1})}, Box(), Options());
+  EXPECT_FALSE(stuck.settled);
+  EXPECT_EQ(stuck.next, NextPush::kNone);
+  EXPECT_EQ(stuck.constraint.type, ConstraintType::kUnknown);
+  EXPECT_NE(stuck.constraint.reason->find("not known"), std::string::npos);
 }
 
 TEST(ClassifyTest, StillnessIsFixedOnlyAfterTwoDirections) {
