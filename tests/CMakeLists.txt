@@ -59,6 +59,7 @@ find_package(sdformat12 REQUIRED)
 hv_test(sim_test SOURCES unit/sim_test.cc unit/export_test.cc support/reference_models.cc
         LIBS hv_sim hv_jobs hv_test_support sdformat12::sdformat12)
 add_dependencies(sim_test hvctl)
+hv_test(process_test SOURCES unit/process_test.cc LIBS hv_test_support)
 hv_test(hvsim_test SOURCES hvsim_test.cc LIBS hv_dds hv_model hv_test_support)
 add_dependencies(hvsim_test hvsim hvd)
 add_dependencies(daemon_test hvsim hvd hvctl)

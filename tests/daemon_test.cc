@@ -37,7 +37,7 @@ class DaemonTest : public ::testing::Test {
   void SetUp() override {
     // Loopback only, and a domain of this test process's own.
     setenv("CYCLONEDDS_URI", dds::LoopbackConfigXml().c_str(), 1);
-    domain_ = std::to_string(1 + ::getpid() % 99);  // dds_model_test uses 100..199
+    domain_ = std::to_string(hv::testing::ClaimDomain(1, 99));  // dds_model_test: 100..199
     dir_ = fs::temp_directory_path() / ("hv_daemon_" + std::to_string(::getpid()));
     fs::create_directories(dir_);
   }

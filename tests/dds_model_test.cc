@@ -12,6 +12,7 @@
 #include "server/dds/model_codec.h"
 #include "solver/core/format_error.h"
 #include "solver/model/model_json.h"
+#include "tests/support/process.h"
 #include "tests/support/sample_model.h"
 
 namespace hv::dds {
@@ -52,7 +53,7 @@ TEST(EntityTest, ErrorsNameTheCallAndTheReason) {
 }
 
 // A domain of this process's own, so that parallel test runs never meet.
-dds_domainid_t PrivateDomain() { return 100 + static_cast<dds_domainid_t>(::getpid() % 100); }
+dds_domainid_t PrivateDomain() { return hv::testing::ClaimDomain(100, 100); }
 
 TEST(ModelTopicTest, LateJoiningReaderGetsTheLatestVersion) {
   const dds_domainid_t domain = PrivateDomain();

@@ -96,7 +96,7 @@ TEST_F(HvsimTest, BadInputIsExit2NamingTheFileAndNoDaemonIsExit3) {
   EXPECT_NE(no_model.err.find("none.json"), std::string::npos) << no_model.err;
   // Nobody publishes on this private domain.
   setenv("CYCLONEDDS_URI", dds::LoopbackConfigXml().c_str(), 1);
-  const std::string domain = std::to_string(200 + ::getpid() % 30);
+  const std::string domain = std::to_string(hv::testing::ClaimDomain(200, 29));
   const auto none = RunCommand({BinPath("hvsim"), "--domain", domain, "--wait", "0.5"}, 30);
   EXPECT_EQ(none.exit_code, 3);
   EXPECT_NE(none.err.find("no model arrived on domain " + domain), std::string::npos) << none.err;

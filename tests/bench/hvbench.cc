@@ -262,7 +262,7 @@ std::optional<double> DdsperfMedianUs(int domain, double seconds) {
 
 int Rpc(bool quick) {
   setenv("CYCLONEDDS_URI", hv::dds::LoopbackConfigXml().c_str(), 1);
-  const int domain = 200 + ::getpid() % 30;
+  const int domain = hv::testing::ClaimDomain(200, 29);
   const auto store = std::filesystem::temp_directory_path() /
                      ("hvbench_rpc_" + std::to_string(::getpid()) + ".sqlite");
   hv::testing::ChildProcess hvd({hv::testing::BinPath("hvd"), "--domain", std::to_string(domain),
@@ -335,7 +335,7 @@ std::int64_t MonotonicNs() {
 
 int Fanout(bool quick) {
   setenv("CYCLONEDDS_URI", hv::dds::LoopbackConfigXml().c_str(), 1);
-  const int domain = 200 + (::getpid() + 7) % 30;
+  const int domain = hv::testing::ClaimDomain(200, 29);
   const int subscribers = 8, versions = quick ? 30 : 200;
   // The subscribers first, before this process touches DDS.
   std::vector<pid_t> pids;

@@ -5,10 +5,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -44,6 +47,22 @@ pid_t Spawn(const std::vector<std::string>& argv, int out_fd, int err_fd) {
 }
 
 }  // namespace
+
+int ClaimDomain(int first, int count) {
+  static std::map<std::pair<int, int>, int> held;  // one claim per range and process
+  if (auto it = held.find({first, count}); it != held.end()) return it->second;
+  // Start where the pid points, so that side-by-side processes rarely contend.
+  for (int k = 0; k < count; ++k) {
+    const int id = first + (static_cast<int>(::getpid()) + k) % count;
+    const std::string path = "/tmp/hv-test-domain-" + std::to_string(id) + ".lock";
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return held[{first, count}] = id;  // fd stays open
+    ::close(fd);
+  }
+  throw std::runtime_error("no free DDS domain id in [" + std::to_string(first) + ", " +
+                           std::to_string(first + count) + ")");
+}
 
 std::string BinPath(const std::string& program) { return std::string(HV_BIN_DIR) + "/" + program; }
 

@@ -21,6 +21,14 @@ CommandResult RunCommand(const std::vector<std::string>& argv, double timeout_s 
 /// The path of a program in build/bin.
 std::string BinPath(const std::string& program);
 
+/// A DDS domain id in [first, first + count) that no other process on this
+/// machine holds: an exclusive lock on /tmp/hv-test-domain-ID.lock, kept
+/// until this process exits (even when it crashes). Test processes that ctest
+/// runs side by side once took their id from their pid modulo the range and
+/// met on one domain (one test's `hvctl cancel` cancelled another's explore).
+/// Throws when every id in the range is held.
+int ClaimDomain(int first, int count);
+
 /// A program running in the background in its own process group, its
 /// stderr into a file. The destructor kills the group and reaps it.
 class ChildProcess {
