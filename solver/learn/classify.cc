@@ -302,33 +302,22 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
         // by something; more pushes would not tell its direction.
         const auto along = std::count_if(
             u.begin(), u.end(), [](const PushObservation* p) { return p->through_centroid; });
+        char buf[160];
         if (along >= 2) {
-          v.settled = false;
-          v.next = NextPush::kNone;
-          k.type = ConstraintType::kUnknown;
-          k.confidence = 0;
-          char buf[160];
           std::snprintf(buf, sizeof buf,
                         "slid at most %.1f mm without turning, %d times along it: a rail at its "
                         "end, or held; its direction is not known",
                         longest * 1e3, static_cast<int>(along));
-          k.reason = buf;
-          return v;
+          return unsettled(NextPush::kNone, buf);
         }
         v.next_direction = k.direction;
         for (const auto& mo : c.motions)
           if (mo.t.norm() == longest && mo.t.dot(k.direction) < 0) v.next_direction = -k.direction;
-        v.next = NextPush::kAlongRail;
-        v.settled = false;
-        k.type = ConstraintType::kUnknown;
-        k.confidence = 0;
-        char buf[120];
         std::snprintf(buf, sizeof buf,
                       "slid only %.1f mm without turning: a rail; sliding it "
                       "along to measure its direction",
                       longest * 1e3);
-        k.reason = buf;
-        return v;
+        return unsettled(NextPush::kAlongRail, buf);
       }
       const auto off = CentroidOffsets(c.motions, shape.centroid);
       double lo = 0, hi = 0;

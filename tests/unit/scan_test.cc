@@ -4,6 +4,7 @@
 #include "server/jobs/scan_job.h"
 
 #include <filesystem>
+#include <optional>
 
 #include <gtest/gtest.h>
 
@@ -21,6 +22,21 @@ constexpr double kVoxelM = 0.6 / 256;  // the carving's default voxel
 
 Result<scan::ScanOutput> Scan(devices::EmulatedRig& rig, const std::string& name) {
   return RunScan({rig.range_sensor(), rig.camera(), rig.manipulator()}, name);
+}
+
+// A scene kept in tests/data/, scanned and scored (and its line printed);
+// nothing when the scan failed, which is a test failure.
+std::optional<hv::testing::ScanScore> ScoreDataScene(const std::string& file) {
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/" + file);
+  devices::EmulatedRig rig(s);
+  const auto out = Scan(rig, s.name);
+  if (!out.ok()) {
+    ADD_FAILURE() << file << ": " << out.error;
+    return std::nullopt;
+  }
+  auto score = hv::testing::ScoreScan(s, rig.TruthForEvaluation(), *out.value);
+  std::printf("%s\n", score.Line(s.name).c_str());
+  return score;
 }
 
 TEST(ScanTest, EveryReferenceSceneGivesTheRightInitialGraph) {
@@ -145,12 +161,9 @@ TEST(ScanTest, ALowBoxFlushAgainstATallerOneKeepsItsOwnFootprint) {
 TEST(ScanTest, ATallerBoxBesideARaggedLowTopStandsOnTheFloor) {
   for (const char* name :
        {"random-21-taller-beside-ragged-top.json", "random-27-flush-pairs.json"}) {
-    const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/" + name);
-    devices::EmulatedRig rig(s);
-    const auto out = Scan(rig, s.name);
-    ASSERT_TRUE(out.ok()) << out.error;
-    const auto score = hv::testing::ScoreScan(s, rig.TruthForEvaluation(), *out.value);
-    std::printf("%s\n", score.Line(s.name).c_str());
+    const auto scored = ScoreDataScene(name);
+    ASSERT_TRUE(scored);
+    const auto& score = *scored;
     EXPECT_EQ(score.found_objects, score.expected_objects) << name;
     EXPECT_EQ(score.matched, score.expected_objects) << name;
     EXPECT_EQ(score.parents_right, score.expected_objects) << name;
@@ -166,13 +179,9 @@ TEST(ScanTest, ATallerBoxBesideARaggedLowTopStandsOnTheFloor) {
 // scan found 11 objects for 6. Now every object is found once, on the right
 // carrier.
 TEST(ScanTest, AnOverhangAndAGapInACrossSectionStartNoObject) {
-  const scene::Scene s =
-      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/random-10-overhang.json");
-  devices::EmulatedRig rig(s);
-  const auto out = Scan(rig, s.name);
-  ASSERT_TRUE(out.ok()) << out.error;
-  const auto score = hv::testing::ScoreScan(s, rig.TruthForEvaluation(), *out.value);
-  std::printf("%s\n", score.Line(s.name).c_str());
+  const auto scored = ScoreDataScene("random-10-overhang.json");
+  ASSERT_TRUE(scored);
+  const auto& score = *scored;
   EXPECT_EQ(score.found_objects, score.expected_objects);
   EXPECT_EQ(score.matched, score.expected_objects);
   EXPECT_EQ(score.parents_right, score.expected_objects);
@@ -187,14 +196,9 @@ TEST(ScanTest, AnOverhangAndAGapInACrossSectionStartNoObject) {
 // the shadow stayed body: a ghost beside the stack that joined the box's top
 // and started an object 12 mm below the real contact plane.
 TEST(ScanTest, ATallStackNearACornerCastsNoGhost) {
-  const scene::Scene s =
-      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/random-23-stack-near-a-corner.json");
-  devices::EmulatedRig rig(s);
-  const auto out = Scan(rig, s.name);
-  ASSERT_TRUE(out.ok()) << out.error;
-  const auto score = hv::testing::ScoreScan(s, rig.TruthForEvaluation(), *out.value);
-  std::printf("%s\n", score.Line(s.name).c_str());
-  EXPECT_TRUE(score.AllRight(kCentroidTolM, kMinIoU)) << score.Line(s.name);
+  const auto scored = ScoreDataScene("random-23-stack-near-a-corner.json");
+  ASSERT_TRUE(scored);
+  EXPECT_TRUE(scored->AllRight(kCentroidTolM, kMinIoU)) << scored->Line("random-23");
 }
 
 TEST(ScanTest, AllInvalidRangeImagesFailWithAReason) {
