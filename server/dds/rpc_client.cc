@@ -101,9 +101,13 @@ Answer RpcClient::Send(const Call& call, std::chrono::milliseconds timeout, bool
   // A daemon must be there to hear the request (requests are not kept).
   const auto give_up = Clock::now() + timeout;
   for (;;) {
-    dds_publication_matched_status_t st;
-    dds_get_publication_matched_status(c.request_writer.get(), &st);
-    if (st.current_count > 0) break;
+    // Both ways: a reply writer the daemon has not yet matched to us would
+    // drop the reply (replies are not kept either).
+    dds_publication_matched_status_t wst;
+    dds_get_publication_matched_status(c.request_writer.get(), &wst);
+    dds_subscription_matched_status_t rst;
+    dds_get_subscription_matched_status(c.reply_reader.get(), &rst);
+    if (wst.current_count > 0 && rst.current_count > 0) break;
     if (Clock::now() > give_up) {
       a.message = "no daemon answered within " + std::to_string(timeout.count() / 1000.0) + " s";
       return a;
@@ -125,6 +129,14 @@ Answer RpcClient::Send(const Call& call, std::chrono::milliseconds timeout, bool
   q.distance = call.distance;
   q.version = call.version;
   Check(dds_write(c.request_writer.get(), &q), "dds_write request");
+  // Matching is not symmetric in time: a daemon that has just started can
+  // hear us before its reply writer has discovered our reader, and that
+  // reply is lost (seen once in CI right after a restart). Questions that
+  // change nothing are asked again, under the same id, until answered.
+  const bool idempotent =
+      call.op == Op::kStatus || call.op == Op::kModelGet || call.op == Op::kModelList;
+  constexpr auto kAskAgain = std::chrono::milliseconds(500);
+  auto ask_again = Clock::now() + kAskAgain;
 
   auto deadline = Clock::now() + timeout;
   bool cancel_sent = false;
@@ -182,6 +194,10 @@ Answer RpcClient::Send(const Call& call, std::chrono::milliseconds timeout, bool
       dds_return_loan(c.reply_reader.get(), s, n);
       if (ours) return a;
       continue;
+    }
+    if (idempotent && Clock::now() >= ask_again) {
+      Check(dds_write(c.request_writer.get(), &q), "dds_write request");
+      ask_again = Clock::now() + kAskAgain;
     }
     dds_waitset_wait(c.waitset.get(), nullptr, 0, DDS_MSECS(50));
   }
