@@ -159,6 +159,13 @@ std::optional<double> EndSpeedRatio(const devices::PushRecord& r,
 // what is around it. Around its footprint (5 mm out), away from what stands
 // on it, at most 3 returns may change by more than 2 mm (noise is 0.3 mm);
 // and at least 20 returns must be there to judge.
+// A carrier's mark nearer than this to its child's footprint may be covered
+// by the child when it moves (or by the finger that pushes it).
+constexpr double kMarksClearOfChildM = 0.010;
+// How much farther than its pushed child a carrier's outline may seem to
+// move (the two fits' errors) before it is not believed.
+constexpr double kCarrierOutrunsChildM = 0.003;
+
 bool StayedStill(const RangeImage& before, const RangeImage& after, const model::Model& m,
                  const std::string& id) {
   const model::Node* n = m.FindNode(id);
@@ -356,9 +363,23 @@ struct Exploration::Impl {
     const model::Node* parent_node = m.FindNode(parent);
     const bool parent_unmarked =
         parent != model::kFloorId && parent_node && parent_node->markers.size() < 2;
+    // A carrier whose marks all lie at the child's edge (a child nearly as
+    // wide as it) may lose them under the child as it moves: the range image
+    // is the fallback then.
+    bool parent_marks_at_risk = false;
+    if (!parent_unmarked && parent != model::kFloorId && parent_node && target_node &&
+        target_node->footprint.size() >= 3) {
+      int clear = 0;
+      for (const auto& mk : parent_node->markers)
+        clear += !PolygonContains(target_node->footprint, mk.head<2>()) &&
+                 decompose::ConvexDistance(target_node->footprint, Polygon2{mk.head<2>()}) >
+                     kMarksClearOfChildM;
+      parent_marks_at_risk = clear < 2;
+    }
     const Eigen::Isometry3d top_view = LookAt({0, 0, o.scan.top_view_height_m}, {0, 0, 0});
     std::string top_error = "the range sensor could not be moved to the top view";
-    if ((parent_unmarked || target_unmarked) && d.manipulator.MoveSensorTo(top_view).ok()) {
+    if ((parent_unmarked || parent_marks_at_risk || target_unmarked) &&
+        d.manipulator.MoveSensorTo(top_view).ok()) {
       auto img = d.range_sensor.Capture(top_view);
       if (img.ok()) {
         top_before = *img.value;
@@ -512,11 +533,34 @@ struct Exploration::Impl {
         if (!t.value->angle_known) outline_turn_unknown.insert(id);
       };
       if (target_unmarked) by_outline(target);
-      if (parent_unmarked && !seen.count(parent)) {
+      // (A carrier the camera tracked with too few marks is in `seen`
+      // without a motion: its outline is all there is.)
+      if ((parent_unmarked || parent_marks_at_risk) &&
+          !(seen.count(parent) && seen[parent].motion)) {
         if (top_after.ok() && StayedStill(*top_before, *top_after.value, m, parent)) {
           seen[parent].motion = Motion2{};
         } else {
           by_outline(parent);
+          // Only its child moved it, by friction: an outline that went
+          // farther (the child uncovered more of it, and the fit slid with
+          // what came into view) is not the carrier's motion.
+          const Seen& ps = seen[parent];
+          const Seen& cs = seen[target];
+          const model::Node* pn = m.FindNode(parent);
+          if (ps.motion && cs.motion && pn && target_node) {
+            const Eigen::Vector2d pc = pn->centroid.head<2>();
+            const Eigen::Vector2d cc = target_node->centroid.head<2>();
+            const double carrier_went = (motion::Apply(*ps.motion, pc) - pc).norm();
+            const double child_went = (motion::Apply(*cs.motion, cc) - cc).norm();
+            if (carrier_went > child_went + kCarrierOutrunsChildM) {
+              seen.erase(parent);
+              outline_sigma.erase(parent);
+              outline_turn_unknown.erase(parent);
+              outline_error[parent] =
+                  Fmt("its outline moved %.1f mm, farther than the child on it (%.1f mm)",
+                      carrier_went * 1e3, child_went * 1e3);
+            }
+          }
         }
       }
     }
@@ -536,16 +580,16 @@ struct Exploration::Impl {
       const std::string par = a->parent;
       const Motion2 par_since = since_scan[par];
       std::optional<Motion2> par_motion;
+      bool carrier_turn_assumed = false;
       if (par == model::kFloorId) {
         par_motion = Motion2{};
       } else if (seen.count(par) && seen[par].motion) {
         par_motion = seen[par].motion;
         // A round outline does not show its turn: of a carrier that moved,
-        // the child's motion relative to it is not known.
-        if (outline_turn_unknown.count(par) && par_motion->t.norm() > 0.001) {
-          par_motion.reset();
-          outline_error[par] = "it is round and moved, and its outline does not show how it turned";
-        }
+        // the child's motion relative to it is taken as if it had not turned,
+        // and the classifier neither trusts the child's relative turn nor
+        // gives the verdict more than a guess's confidence.
+        carrier_turn_assumed = outline_turn_unknown.count(par) && par_motion->t.norm() > 0.001;
       }
       model::PushEvidence ev;
       ev.direction = plan.value->direction;
@@ -622,7 +666,8 @@ struct Exploration::Impl {
       }
       obs.touched = pushed.value->touched;
       obs.direction = Rotate(-par_since.theta, ev.direction);
-      obs.turn_seen = !outline_turn_unknown.count(id);
+      obs.turn_seen = !outline_turn_unknown.count(id) && !carrier_turn_assumed;
+      obs.carrier_turn_assumed = carrier_turn_assumed;
       obs.extra_sigma_m = std::hypot(outline_sigma.count(id) ? outline_sigma[id] : 0.0,
                                      outline_sigma.count(par) ? outline_sigma[par] : 0.0);
       if (!cs.motion) {

@@ -246,8 +246,8 @@ struct Classified {
   Eigen::Vector2d axis_center = Eigen::Vector2d::Zero();
 };
 
-Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u,
-               const ChildShape& shape, const ClassifyOptions& o) {
+Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*>& u,
+                   const ChildShape& shape, const ClassifyOptions& o) {
   Verdict v;
   v.usable_pushes = static_cast<int>(u.size());
   model::Constraint& k = v.constraint;
@@ -400,6 +400,21 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
   }
   v.settled = true;
   v.next = NextPush::kNone;
+  return v;
+}
+
+// A verdict that took a round carrier's unseen turn as none is a guess.
+Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u,
+               const ChildShape& shape, const ClassifyOptions& o) {
+  Verdict v = SettleSeen(c, u, shape, o);
+  model::Constraint& k = v.constraint;
+  if (k.confidence > 0 && std::any_of(u.begin(), u.end(), [](const PushObservation* p) {
+        return p->carrier_turn_assumed;
+      })) {
+    k.confidence = std::min(k.confidence, o.round_fixed_confidence);
+    k.reason = (k.reason ? *k.reason + "; " : std::string()) +
+               "its round carrier moved and its turn could not be seen: taken as none";
+  }
   return v;
 }
 

@@ -52,6 +52,9 @@ struct PushObservation {
   /// false when a turn could not have been seen (a round body followed by its
   /// outline): sliding without turning then says nothing about a rail.
   bool turn_seen = true;
+  /// The carrier moved but its turn could not be seen (a round outline):
+  /// `before`/`after` take it as not turned, so the verdict is a guess.
+  bool carrier_turn_assumed = false;
 };
 
 /// What the object looks like to the classifier, as last observed.
@@ -70,10 +73,12 @@ struct ClassifyOptions {
   double axis_center_sigma_m = 0.0015;  ///< an axis turns about its centroid, within this
   double turn_sigmas = 5.0;             ///< an axis must turn by this many sigmas of its angle
   double min_direction_change_rad = M_PI / 3;
-  double paper_threshold_m = 0.005;     ///< the paper's 5 mm (ClassifyPaper only)
-  double round_fixed_confidence = 0.5;  ///< the most a round object's stillness is worth
-  int min_marks = 2;                    ///< fewer marks seen: the push says nothing
-  double min_rail_travel_m = 0.005;     ///< a rail slid less than this is slid along again
+  double paper_threshold_m = 0.005;  ///< the paper's 5 mm (ClassifyPaper only)
+  /// The most a verdict resting on a turn nobody could see is worth: a round
+  /// object's stillness, or a child whose round carrier moved.
+  double round_fixed_confidence = 0.5;
+  int min_marks = 2;                 ///< fewer marks seen: the push says nothing
+  double min_rail_travel_m = 0.005;  ///< a rail slid less than this is slid along again
   /// A free slide does not exclude bounds beyond it (Fig. 9's priority 3):
   /// with this prior share of bounded objects, their stops spread up to
   /// `bound_range_m`, a slide of D leaves P(bounded) = prior * (1 - D / range).

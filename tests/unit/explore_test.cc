@@ -133,6 +133,22 @@ TEST(ExploreTest, ABoundedBoxPushedAwayFromItsFlushNeighbourIsBounded) {
   EXPECT_TRUE(seen);
 }
 
+TEST(ExploreTest, ACarrierWhoseMarksTheChildCoversIsFollowedByItsOutline) {
+  // random-36's two cylinders: a free one (radius 30 mm) on a fixed one
+  // (35 mm). The carrier's three marks lie on the 5 mm ring the child leaves
+  // bare, so the camera lost them while the child was pushed, and the child's
+  // motion relative to its carrier was never known (unknown after two pushes).
+  // Marks that close to the child now bring the top range image in, and the
+  // carrier's outline shows that it stayed still.
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-36-carrier-marks-at-the-edge.json");
+  const Explored e = Explore(s);
+  ASSERT_EQ(e.score.arcs.size(), 2u);
+  for (const auto& a : e.score.arcs)
+    EXPECT_TRUE(a.Right(kRailTolRad, kAxisTolM))
+        << a.truth_id << ": true " << ToString(a.truth) << ", found " << ToString(a.found);
+}
+
 TEST(ExploreTest, WithEveryMarkHiddenOutlinesStandInAndNoArcIsWrong) {
   // The camera sees no mark: what the pushes did comes from the outlines in
   // the top range images, coarser than marks. Each arc is then right, or

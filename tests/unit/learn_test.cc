@@ -172,6 +172,25 @@ TEST(ClassifyTest, AStallWithAMomentIsCheckedThroughTheCentroidBeforeItCountsAsA
   EXPECT_TRUE(free.settled);
 }
 
+TEST(ClassifyTest, AVerdictOnARoundCarrierWhoseTurnWasNotSeenIsAGuess) {
+  // The carrier's translation came from its round outline and its turn was
+  // taken as none: the child's relative motion is that assumption's.
+  std::mt19937_64 rng(9);
+  auto obs = Observe(AboutPoint(0.15, {0.13, 0.07}, {0.03, 0.004}), {1, 0}, &rng);
+  const auto seen = ClassifyByModelSelection({obs}, Box(), Options());
+  ASSERT_EQ(seen.constraint.type, ConstraintType::kFree);
+  EXPECT_GT(seen.constraint.confidence, 0.95);
+  obs.carrier_turn_assumed = true;
+  obs.turn_seen = false;
+  const auto assumed = ClassifyByModelSelection({obs}, Box(), Options());
+  EXPECT_EQ(assumed.constraint.type, ConstraintType::kFree);
+  EXPECT_TRUE(assumed.settled);
+  EXPECT_LE(assumed.constraint.confidence, Options().round_fixed_confidence);
+  ASSERT_TRUE(assumed.constraint.reason);
+  EXPECT_NE(assumed.constraint.reason->find("carrier"), std::string::npos)
+      << *assumed.constraint.reason;
+}
+
 TEST(ClassifyTest, TooFewMarksLeaveTheArcUnknownWithTheReason) {
   PushObservation o;
   o.before = {{0, 0}};
