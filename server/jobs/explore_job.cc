@@ -159,6 +159,18 @@ std::optional<double> EndSpeedRatio(const devices::PushRecord& r,
 // what is around it. Around its footprint (5 mm out), away from what stands
 // on it, at most 3 returns may change by more than 2 mm (noise is 0.3 mm);
 // and at least 20 returns must be there to judge.
+// The error a motion fit with covariance `c` of (theta, tx, ty) puts on the
+// points it carries: per component, the largest over `points`.
+double CarriedSigma(const Eigen::Matrix3d& c, const motion::Points2& points) {
+  double worst = 0;
+  for (const Eigen::Vector2d& p : points) {
+    Eigen::Matrix<double, 2, 3> j;  // d(R p + t) / d(theta, tx, ty) at no turn
+    j << -p.y(), 1, 0, p.x(), 0, 1;
+    worst = std::max(worst, (j * c * j.transpose()).trace() / 2);
+  }
+  return std::sqrt(std::max(0.0, worst));
+}
+
 // A carrier's mark nearer than this to its child's footprint may be covered
 // by the child when it moves (or by the finger that pushes it).
 constexpr double kMarksClearOfChildM = 0.010;
@@ -467,6 +479,8 @@ struct Exploration::Impl {
     struct Seen {
       motion::Points2 before, after;
       std::optional<Motion2> motion;
+      /// Of (theta, tx, ty) from the marks' fit; zero when not known.
+      Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
     };
     std::map<std::string, Seen> seen;
     std::vector<std::string> split_pieces;
@@ -497,7 +511,10 @@ struct Exploration::Impl {
       }
       if (s.before.size() >= 2) {
         auto f = fit(s.before, s.after);
-        if (f.ok()) s.motion = f.value->motion;
+        if (f.ok()) {
+          s.motion = f.value->motion;
+          s.covariance = f.value->covariance;
+        }
       }
       seen[bt.id] = s;
     }
@@ -670,6 +687,13 @@ struct Exploration::Impl {
       obs.carrier_turn_assumed = carrier_turn_assumed;
       obs.extra_sigma_m = std::hypot(outline_sigma.count(id) ? outline_sigma[id] : 0.0,
                                      outline_sigma.count(par) ? outline_sigma[par] : 0.0);
+      // The carrier's own fit errs too, and its turn's error grows with the
+      // distance to the child's marks (two close marks on a covered carrier
+      // turn it by a few tenths of a milliradian at 3x noise: 0.1 mm at the
+      // child).
+      if (seen.count(par))
+        obs.extra_sigma_m =
+            std::hypot(obs.extra_sigma_m, CarriedSigma(seen[par].covariance, cs.after));
       if (!cs.motion) {
         as.failure = outline_error.count(id)
                          ? "its outline in the top range images: " + outline_error[id]

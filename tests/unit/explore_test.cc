@@ -149,6 +149,26 @@ TEST(ExploreTest, ACarrierWhoseMarksTheChildCoversIsFollowedByItsOutline) {
         << a.truth_id << ": true " << ToString(a.truth) << ", found " << ToString(a.found);
 }
 
+TEST(ExploreTest, ACarrierSeenByTwoCloseMarksLendsItsChildItsUncertainty) {
+  // random-34 at 3x noise: a fixed box on a fixed cylinder whose top shows
+  // only two marks, 14 mm apart. Their fit turns the carrier by 3 mrad of
+  // noise, which moves the child's marks 0.1 mm relative to it; taken as
+  // exact, that was a motion, and the box was bounded at 0.99. The carrier's
+  // fit covariance now adds to the child's noise.
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-34-fixed-on-two-marks-3x-noise.json");
+  const Explored e = Explore(s);
+  bool seen = false;
+  for (const auto& a : e.score.arcs) {
+    if (a.truth_id != "obj3") continue;
+    seen = true;
+    EXPECT_TRUE(a.Right(kRailTolRad, kAxisTolM))
+        << "true " << ToString(a.truth) << ", found " << ToString(a.found) << " at "
+        << a.confidence;
+  }
+  EXPECT_TRUE(seen);
+}
+
 TEST(ExploreTest, WithEveryMarkHiddenOutlinesStandInAndNoArcIsWrong) {
   // The camera sees no mark: what the pushes did comes from the outlines in
   // the top range images, coarser than marks. Each arc is then right, or
