@@ -283,7 +283,18 @@ struct Exploration::Impl {
     if (paper) return motion::FitClosedForm(b, a);
     motion::RobustFitOptions ro;
     ro.sigma_m = s;
-    return motion::FitRobust(b, a, ro);
+    auto f = motion::FitRobust(b, a, ro);
+    // Two marks whose distance changed: one's track was taken over by
+    // another body's mark passing over it (random-40 at 3x: a fixed
+    // carrier's two marks, 0.85 mm rms, seemed to turn 13 deg under its
+    // sliding child), and nothing tells which. (With more marks the robust
+    // fit follows the ones that agree, and a bystander's rough motion still
+    // keeps its marks' predictions near enough to track them next time.)
+    if (f.ok() && b.size() == 2 && f.value->used < 2)
+      return Result<motion::MotionFit>::Fail(
+          Fmt("its %.0f marks did not move as one rigid body (%.2f mm rms)",
+              static_cast<double>(b.size()), f.value->motion.rms_residual_m.value_or(0) * 1e3));
+    return f;
   }
   std::string NextTarget() {
     // Carriers first, an unsettled arc with budget left.
@@ -481,6 +492,7 @@ struct Exploration::Impl {
       std::optional<Motion2> motion;
       /// Of (theta, tx, ty) from the marks' fit; zero when not known.
       Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+      std::string error;  ///< why the marks gave no motion, when they did not
     };
     std::map<std::string, Seen> seen;
     std::vector<std::string> split_pieces;
@@ -514,6 +526,8 @@ struct Exploration::Impl {
         if (f.ok()) {
           s.motion = f.value->motion;
           s.covariance = f.value->covariance;
+        } else {
+          s.error = f.error;
         }
       }
       seen[bt.id] = s;
@@ -697,12 +711,15 @@ struct Exploration::Impl {
       if (!cs.motion) {
         as.failure = outline_error.count(id)
                          ? "its outline in the top range images: " + outline_error[id]
-                         : "saw " + std::to_string(cs.before.size()) +
-                               " of its marks before and after the push (needs 2)";
+                     : !cs.error.empty() ? cs.error
+                                         : "saw " + std::to_string(cs.before.size()) +
+                                               " of its marks before and after the push (needs 2)";
         // Where it went is not known now: pushing again would be blind.
         as.given_up = true;
       } else if (!par_motion) {
-        as.failure = "its parent's motion was not seen (no marks on " + par +
+        const std::string marks =
+            seen.count(par) && !seen[par].error.empty() ? seen[par].error : "no marks on " + par;
+        as.failure = "its parent's motion was not seen (" + marks +
                      (outline_error.count(par) ? "; its outline: " + outline_error[par] : "") + ")";
         // Neither marks nor outline follow the carrier, and the next push on
         // this child would move it again: that would be as blind.

@@ -34,6 +34,19 @@ Explored Explore(const scene::Scene& s) {
   return e;
 }
 
+// Expects the arc of the scene's object `truth_id` to be right; returns it.
+const testing::ArcScore* ExpectArcRight(const Explored& e, const std::string& truth_id) {
+  for (const auto& a : e.score.arcs) {
+    if (a.truth_id != truth_id) continue;
+    EXPECT_TRUE(a.Right(kRailTolRad, kAxisTolM))
+        << truth_id << ": true " << ToString(a.truth) << ", found " << ToString(a.found) << " at "
+        << a.confidence;
+    return &a;
+  }
+  ADD_FAILURE() << "no arc for " << truth_id;
+  return nullptr;
+}
+
 scene::Scene Reference(const std::string& name) {
   return scene::LoadSceneFile((fs::path(HV_SHARED_DIR) / "scenes" / (name + ".json")).string());
 }
@@ -119,18 +132,11 @@ TEST(ExploreTest, ABoundedBoxPushedAwayFromItsFlushNeighbourIsBounded) {
   const scene::Scene s =
       scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/random-27-flush-pairs.json");
   const Explored e = Explore(s);
-  bool seen = false;
-  for (const auto& a : e.score.arcs) {
-    if (a.truth_id != "obj0") continue;
-    seen = true;
-    EXPECT_TRUE(a.Right(kRailTolRad, kAxisTolM))
-        << "true " << ToString(a.truth) << ", found " << ToString(a.found);
-    const model::Arc* arc = e.out.model.SupportOf(a.node_id);
-    ASSERT_TRUE(arc && arc->constraint.reason);
-    EXPECT_NE(arc->constraint.reason->find("is where"), std::string::npos)
-        << *arc->constraint.reason;
-  }
-  EXPECT_TRUE(seen);
+  const testing::ArcScore* a = ExpectArcRight(e, "obj0");
+  ASSERT_TRUE(a);
+  const model::Arc* arc = e.out.model.SupportOf(a->node_id);
+  ASSERT_TRUE(arc && arc->constraint.reason);
+  EXPECT_NE(arc->constraint.reason->find("is where"), std::string::npos) << *arc->constraint.reason;
 }
 
 TEST(ExploreTest, ACarrierWhoseMarksTheChildCoversIsFollowedByItsOutline) {
@@ -157,16 +163,17 @@ TEST(ExploreTest, ACarrierSeenByTwoCloseMarksLendsItsChildItsUncertainty) {
   // fit covariance now adds to the child's noise.
   const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
                                               "/random-34-fixed-on-two-marks-3x-noise.json");
-  const Explored e = Explore(s);
-  bool seen = false;
-  for (const auto& a : e.score.arcs) {
-    if (a.truth_id != "obj3") continue;
-    seen = true;
-    EXPECT_TRUE(a.Right(kRailTolRad, kAxisTolM))
-        << "true " << ToString(a.truth) << ", found " << ToString(a.found) << " at "
-        << a.confidence;
-  }
-  EXPECT_TRUE(seen);
+  ExpectArcRight(Explore(s), "obj3");
+}
+
+TEST(ExploreTest, TwoCarrierMarksThatBreakRigidityGiveNoCarrierMotion) {
+  // random-40 at 3x noise: a rail box slides across a fixed cylinder that
+  // shows two marks. One of them was taken over by a mark of the box passing
+  // over it; the pair's distance changed by 1.7 mm, their fit turned the
+  // carrier by 13 degrees, and the box, relative to it, was bounded at 1.00.
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-40-hijacked-carrier-mark-3x-noise.json");
+  ExpectArcRight(Explore(s), "obj3");
 }
 
 TEST(ExploreTest, WithEveryMarkHiddenOutlinesStandInAndNoArcIsWrong) {
