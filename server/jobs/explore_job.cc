@@ -154,11 +154,6 @@ std::optional<double> EndSpeedRatio(const devices::PushRecord& r,
   return std::nullopt;
 }
 
-// Whether `id` stayed still, by two top range images: a flat top that
-// slides keeps its depth, so what tells is its outline, where the top meets
-// what is around it. Around its footprint (5 mm out), away from what stands
-// on it, at most 3 returns may change by more than 2 mm (noise is 0.3 mm);
-// and at least 20 returns must be there to judge.
 // The error a motion fit with covariance `c` of (theta, tx, ty) puts on the
 // points it carries: per component, the largest over `points`.
 double CarriedSigma(const Eigen::Matrix3d& c, const motion::Points2& points) {
@@ -178,6 +173,11 @@ constexpr double kMarksClearOfChildM = 0.010;
 // move (the two fits' errors) before it is not believed.
 constexpr double kCarrierOutrunsChildM = 0.003;
 
+// Whether `id` stayed still, by two top range images: a flat top that
+// slides keeps its depth, so what tells is its outline, where the top meets
+// what is around it. Around its footprint (5 mm out), away from what stands
+// on it, at most 3 returns may change by more than 2 mm (noise is 0.3 mm);
+// and at least 20 returns must be there to judge.
 bool StayedStill(const RangeImage& before, const RangeImage& after, const model::Model& m,
                  const std::string& id) {
   const model::Node* n = m.FindNode(id);
