@@ -27,6 +27,7 @@ struct ArcState {
   learn::Verdict verdict;
   std::string failure;  // why the last push told nothing, if it did not
   bool given_up = false;
+  int failed_pushes = 0;   // pushes the manipulator could not make
   std::string bounded_by;  // a neighbour that stopped it where its bound would be
 };
 
@@ -455,6 +456,13 @@ struct Exploration::Impl {
         timing.camera_s - camera_before;  // frames taken during the push are the camera's
     if (!pushed.ok()) {
       st.failure = "push failed: " + pushed.error;
+      // Tried again once (a fault may pass); a second failure is not
+      // repeated to the budget's end (random-26 at 3x: five misses of a
+      // finger that touched nothing where the model had the object).
+      if (++st.failed_pushes >= 2) {
+        st.given_up = true;
+        st.failure += "; it failed twice, so it is not pushed again";
+      }
       still.reset();
       return;
     }

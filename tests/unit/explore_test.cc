@@ -279,6 +279,9 @@ TEST(ExploreTest, AManipulatorTimeoutLeavesTheRestUnknownWithTheReason) {
     if (a.constraint.type == ConstraintType::kUnknown) {
       ASSERT_TRUE(a.constraint.reason) << a.child;
       unknown_with_reason += a.constraint.reason->find("manipulator") != std::string::npos;
+      // Tried again once, not to the budget's end.
+      EXPECT_NE(a.constraint.reason->find("failed twice"), std::string::npos)
+          << *a.constraint.reason;
     } else {
       ++settled;
     }
