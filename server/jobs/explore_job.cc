@@ -710,9 +710,9 @@ struct Exploration::Impl {
       obs.extra_sigma_m = std::hypot(outline_sigma.count(id) ? outline_sigma[id] : 0.0,
                                      outline_sigma.count(par) ? outline_sigma[par] : 0.0);
       // The carrier's own fit errs too, and its turn's error grows with the
-      // distance to the child's marks (two close marks on a covered carrier
-      // turn it by a few tenths of a milliradian at 3x noise: 0.1 mm at the
-      // child).
+      // distance to the child's marks (two marks 14 mm apart on a covered
+      // carrier turn it by about 3 mrad of noise at 3x noise: 0.1 mm at the
+      // child's marks).
       if (seen.count(par))
         obs.extra_sigma_m =
             std::hypot(obs.extra_sigma_m, CarriedSigma(seen[par].covariance, cs.after));
