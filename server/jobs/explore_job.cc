@@ -155,6 +155,25 @@ std::optional<double> EndSpeedRatio(const devices::PushRecord& r,
   return std::nullopt;
 }
 
+// How far the point a body turned about wandered over a push: the fixed
+// point of its motion from the first frame, at each frame that had turned by
+// `min_turn` (a smaller turn's fixed point is noise over the angle), against
+// the last. nullopt with fewer than two such frames, or a track that coasted.
+std::optional<double> PivotDrift(const track::BodyTrack& body, double min_turn = 0.1) {
+  if (body.frames_coasted > 0) return std::nullopt;
+  std::vector<Eigen::Vector2d> pivots;
+  for (const Motion2& m : body.path) {
+    if (std::abs(m.theta) < min_turn) continue;
+    const Eigen::Matrix2d a =
+        Eigen::Matrix2d::Identity() - Eigen::Rotation2Dd(m.theta).toRotationMatrix();
+    pivots.push_back(a.inverse() * m.t);  // p = R p + t
+  }
+  if (pivots.size() < 2) return std::nullopt;
+  double drift = 0;
+  for (const auto& c : pivots) drift = std::max(drift, (c - pivots.back()).norm());
+  return drift;
+}
+
 // The error a motion fit with covariance `c` of (theta, tx, ty) puts on the
 // points it carries: per component, the largest over `points`.
 double CarriedSigma(const Eigen::Matrix3d& c, const motion::Points2& points) {
@@ -658,6 +677,10 @@ struct Exploration::Impl {
             obs.end_speed_ratio = *ratio;
           }
           friction_from_work = FrictionFromWork(*pushed.value, bt, n->footprint);
+          // On the floor only: relative to a carrier whose per-frame turn
+          // comes from a few marks, a true axis's centre seemed to wander by
+          // 5.7 mm (random-16 at 3x).
+          if (par == model::kFloorId) obs.pivot_drift_m = PivotDrift(bt);
         }
       }
       // Followed by its outline: how far the contact point went along the

@@ -193,7 +193,14 @@ Fits FitAll(const std::vector<const PushObservation*>& u, const ChildShape& shap
     const double sigma_theta = sig[k] / std::sqrt(std::max(spread, 1e-12));
     turned = turned || std::abs(f.free_motion[k].theta) > o.turn_sigmas * sigma_theta;
   }
-  if (turned) {
+  // An axis turns about one fixed point from its first frame on; an object
+  // whose turning centre wandered during a push slid too (a bounded one that
+  // reached its stop and then turned about its centroid looks, before and
+  // after, like an axis: random-7, 14 mm of wander).
+  const bool wandered = std::any_of(u.begin(), u.end(), [&](const PushObservation* p) {
+    return p->pivot_drift_m && *p->pivot_drift_m > o.axis_pivot_drift_m;
+  });
+  if (turned && !wandered) {
     double c[2] = {shape.centroid.x(), shape.centroid.y()};
     std::vector<double> th(K);
     for (int k = 0; k < K; ++k) th[k] = f.free_motion[k].theta;
@@ -431,6 +438,7 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (!(min_direction_change_rad > 0 && min_direction_change_rad <= M_PI / 2))
     return bad("min_direction_change_rad must be in (0, pi/2]");
   if (!(paper_threshold_m > 0)) return bad("paper_threshold_m must be > 0");
+  if (!(axis_pivot_drift_m > 0)) return bad("axis_pivot_drift_m must be > 0");
   if (!(round_fixed_confidence >= 0 && round_fixed_confidence <= 1))
     return bad("round_fixed_confidence must be in [0, 1]");
   if (min_marks < 2) return bad("min_marks must be >= 2");

@@ -55,6 +55,10 @@ struct PushObservation {
   /// The carrier moved but its turn could not be seen (a round outline):
   /// `before`/`after` take it as not turned, so the verdict is a guess.
   bool carrier_turn_assumed = false;
+  /// How far the point it turned about wandered between the frames of the
+  /// push (measured in the world, for objects on the floor); nullopt when
+  /// not measured.
+  std::optional<double> pivot_drift_m;
 };
 
 /// What the object looks like to the classifier, as last observed.
@@ -72,6 +76,9 @@ struct ClassifyOptions {
   double scale_error = 0.002;           ///< relative error of mark motions (heights, calibration)
   double axis_center_sigma_m = 0.0015;  ///< an axis turns about its centroid, within this
   double turn_sigmas = 5.0;             ///< an axis must turn by this many sigmas of its angle
+  /// An axis's turning centre stays put within this over a push (measured:
+  /// 0.01 mm for true axes, 14 mm for a bounded box that turned at its stop).
+  double axis_pivot_drift_m = 0.002;
   double min_direction_change_rad = M_PI / 3;
   double paper_threshold_m = 0.005;  ///< the paper's 5 mm (ClassifyPaper only)
   /// The most a verdict resting on a turn nobody could see is worth: a round

@@ -176,6 +176,16 @@ TEST(ExploreTest, TwoCarrierMarksThatBreakRigidityGiveNoCarrierMotion) {
   ExpectArcRight(Explore(s), "obj3");
 }
 
+TEST(ExploreTest, ABoundedBoxThatTurnsAtItsStopIsNotAnAxis) {
+  // random-7's bounded box stood 0.8 mm from its stop. Pushed off-centre, it
+  // slid to the stop and turned about its centroid: before and after, an
+  // axis (0.88). Frame by frame, the point it turned about wandered by 14 mm;
+  // an axis's stays within 0.01 mm.
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-7-bounded-box-turns-at-its-stop.json");
+  ExpectArcRight(Explore(s), "obj3");
+}
+
 TEST(ExploreTest, WithEveryMarkHiddenOutlinesStandInAndNoArcIsWrong) {
   // The camera sees no mark: what the pushes did comes from the outlines in
   // the top range images, coarser than marks. Each arc is then right, or

@@ -191,6 +191,20 @@ TEST(ClassifyTest, AVerdictOnARoundCarrierWhoseTurnWasNotSeenIsAGuess) {
       << *assumed.constraint.reason;
 }
 
+TEST(ClassifyTest, ATurnWhoseCentreWanderedDuringThePushIsNotAnAxis) {
+  // Before and after alike: a turn about the centroid. What the frames in
+  // between showed decides.
+  std::mt19937_64 rng(10);
+  const Eigen::Vector2d c(0.1, 0.05);
+  auto obs = Observe(AboutPoint(0.3, c), {0, 1}, &rng);
+  obs.pivot_drift_m = 0.00001;  // as a pinned body's, measured
+  EXPECT_EQ(ClassifyByModelSelection({obs}, Box(c), Options()).constraint.type,
+            ConstraintType::kAxis);
+  obs.pivot_drift_m = 0.014;  // slid to a stop, then turned
+  EXPECT_NE(ClassifyByModelSelection({obs}, Box(c), Options()).constraint.type,
+            ConstraintType::kAxis);
+}
+
 TEST(ClassifyTest, TooFewMarksLeaveTheArcUnknownWithTheReason) {
   PushObservation o;
   o.before = {{0, 0}};
