@@ -162,12 +162,8 @@ std::optional<double> EndSpeedRatio(const devices::PushRecord& r,
 std::optional<double> PivotDrift(const track::BodyTrack& body, double min_turn = 0.1) {
   if (body.frames_coasted > 0) return std::nullopt;
   std::vector<Eigen::Vector2d> pivots;
-  for (const Motion2& m : body.path) {
-    if (std::abs(m.theta) < min_turn) continue;
-    const Eigen::Matrix2d a =
-        Eigen::Matrix2d::Identity() - Eigen::Rotation2Dd(m.theta).toRotationMatrix();
-    pivots.push_back(a.inverse() * m.t);  // p = R p + t
-  }
+  for (const Motion2& m : body.path)
+    if (std::abs(m.theta) >= min_turn) pivots.push_back(*motion::FixedPoint(m));
   if (pivots.size() < 2) return std::nullopt;
   double drift = 0;
   for (const auto& c : pivots) drift = std::max(drift, (c - pivots.back()).norm());
@@ -312,8 +308,8 @@ struct Exploration::Impl {
     // keeps its marks' predictions near enough to track them next time.)
     if (f.ok() && b.size() == 2 && f.value->used < 2)
       return Result<motion::MotionFit>::Fail(
-          Fmt("its %.0f marks did not move as one rigid body (%.2f mm rms)",
-              static_cast<double>(b.size()), f.value->motion.rms_residual_m.value_or(0) * 1e3));
+          Fmt("its 2 marks did not move as one rigid body (%.2f mm rms)",
+              f.value->motion.rms_residual_m.value_or(0) * 1e3));
     return f;
   }
   std::string NextTarget() {
@@ -637,12 +633,14 @@ struct Exploration::Impl {
       const Seen& cs = seen[id];
       const std::string par = a->parent;
       const Motion2 par_since = since_scan[par];
+      const auto par_it = seen.find(par);
+      const Seen* ps = par_it == seen.end() ? nullptr : &par_it->second;
       std::optional<Motion2> par_motion;
       bool carrier_turn_assumed = false;
       if (par == model::kFloorId) {
         par_motion = Motion2{};
-      } else if (seen.count(par) && seen[par].motion) {
-        par_motion = seen[par].motion;
+      } else if (ps && ps->motion) {
+        par_motion = ps->motion;
         // A round outline does not show its turn: of a carrier that moved,
         // the child's motion relative to it is taken as if it had not turned,
         // and the classifier neither trusts the child's relative turn nor
@@ -736,9 +734,8 @@ struct Exploration::Impl {
       // distance to the child's marks (two marks 14 mm apart on a covered
       // carrier turn it by about 3 mrad of noise at 3x noise: 0.1 mm at the
       // child's marks).
-      if (seen.count(par))
-        obs.extra_sigma_m =
-            std::hypot(obs.extra_sigma_m, CarriedSigma(seen[par].covariance, cs.after));
+      if (ps)
+        obs.extra_sigma_m = std::hypot(obs.extra_sigma_m, CarriedSigma(ps->covariance, cs.after));
       if (!cs.motion) {
         as.failure = outline_error.count(id)
                          ? "its outline in the top range images: " + outline_error[id]
@@ -748,8 +745,7 @@ struct Exploration::Impl {
         // Where it went is not known now: pushing again would be blind.
         as.given_up = true;
       } else if (!par_motion) {
-        const std::string marks =
-            seen.count(par) && !seen[par].error.empty() ? seen[par].error : "no marks on " + par;
+        const std::string marks = ps && !ps->error.empty() ? ps->error : "no marks on " + par;
         as.failure = "its parent's motion was not seen (" + marks +
                      (outline_error.count(par) ? "; its outline: " + outline_error[par] : "") + ")";
         // Neither marks nor outline follow the carrier, and the next push on

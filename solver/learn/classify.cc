@@ -532,10 +532,7 @@ Verdict ClassifyPaper(const std::vector<PushObservation>& pushes, const ChildSha
       any_free = true;
     } else if (r) {
       any_axis = true;
-      // The motion's fixed point: (I - R) c = t.
-      const Eigen::Matrix2d I_R =
-          Eigen::Matrix2d::Identity() - Eigen::Rotation2Dd(m.theta).matrix();
-      c.axis_center = I_R.fullPivLu().solve(m.t);
+      if (auto pin = motion::FixedPoint(m)) c.axis_center = *pin;
     } else if (t) {
       any_rail = true;
       const Eigen::Vector2d d = motion::Apply(m, centre) - centre;

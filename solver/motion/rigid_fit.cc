@@ -81,6 +81,12 @@ model::Motion2 Inverse(const model::Motion2& m) {
   return out;
 }
 
+std::optional<Eigen::Vector2d> FixedPoint(const model::Motion2& m) {
+  if (WrapAngle(m.theta) == 0) return std::nullopt;
+  const Eigen::Matrix2d i_r = Eigen::Matrix2d::Identity() - Eigen::Rotation2Dd(m.theta).matrix();
+  return Eigen::Vector2d(i_r.fullPivLu().solve(m.t));
+}
+
 Result<MotionFit> FitFormula1(const Points2& before, const Points2& after) {
   if (auto why = CheckPairs(before, after, 3); !why.empty()) return R::Fail("formula (1): " + why);
   const int n = static_cast<int>(before.size());

@@ -10,6 +10,7 @@
 //    covariance, started from the closed-form rigid fit (FitClosedForm).
 // Ceres stays inside the .cc.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,8 @@ Eigen::Vector2d Apply(const model::Motion2& m, const Eigen::Vector2d& p);
 /// First `b`, then `a`.
 model::Motion2 Compose(const model::Motion2& a, const model::Motion2& b);
 model::Motion2 Inverse(const model::Motion2& m);
+/// The point a turn leaves in place, (I - R) c = t; nullopt for no turn.
+std::optional<Eigen::Vector2d> FixedPoint(const model::Motion2& m);
 /// Wraps an angle into (-pi, pi].
 double WrapAngle(double a);
 

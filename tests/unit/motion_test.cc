@@ -3,6 +3,7 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "solver/motion/rigid_fit.h"
 
@@ -42,6 +43,22 @@ TEST(MotionTest, ComposeAndInverseAreConsistent) {
               kExactM);
     EXPECT_LT((Apply(Compose(Inverse(a.truth), a.truth), p) - p).norm(), kExactM);
   }
+}
+
+TEST(MotionTest, AFixedPointIsLeftInPlace) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  for (int i = 0; i < 100; ++i) {
+    const Eigen::Vector2d c(u(rng), u(rng));
+    model::Motion2 m;
+    m.theta = u(rng) * 10 + (u(rng) > 0 ? 0.01 : -0.01);
+    m.t = c - Eigen::Rotation2Dd(m.theta) * c;  // a turn about c
+    const auto pin = FixedPoint(m);
+    ASSERT_TRUE(pin);
+    EXPECT_LT((*pin - c).norm(), 1e-9);
+    EXPECT_LT((Apply(m, *pin) - *pin).norm(), 1e-9);
+  }
+  EXPECT_FALSE(FixedPoint(model::Motion2{}));
 }
 
 TEST(MotionTest, AllThreeFitsRecoverANoiselessMotionExactly) {
