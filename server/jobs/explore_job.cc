@@ -647,6 +647,18 @@ struct Exploration::Impl {
         // gives the verdict more than a guess's confidence.
         carrier_turn_assumed = outline_turn_unknown.count(par) && par_motion->t.norm() > 0.001;
       }
+      // Neither marks nor outline followed the carrier (hidden under a wider
+      // child: random-7). If the finger itself never moved it, the child's
+      // friction did not either, as far as the model can tell.
+      std::optional<double> carrier_still_confidence;
+      if (!par_motion) {
+        const auto carrier = state.find(par);
+        if (carrier != state.end() && carrier->second.verdict.settled &&
+            carrier->second.verdict.constraint.type == ConstraintType::kFixed) {
+          par_motion = Motion2{};
+          carrier_still_confidence = carrier->second.verdict.constraint.confidence;
+        }
+      }
       model::PushEvidence ev;
       ev.direction = plan.value->direction;
       ev.distance = pushed.value->travel_after_contact_m;
@@ -663,6 +675,7 @@ struct Exploration::Impl {
       learn::PushObservation obs;
       obs.blocked = pushed.value->blocked;
       obs.through_centroid = intent.kind == learn::PushIntent::Kind::kThroughCentroid;
+      obs.finger_travel_m = pushed.value->travel_after_contact_m;
       for (const auto& bt : log.tracks.bodies) {
         const model::Node* n = m.FindNode(id);
         // (A body that split has no one path to judge by.)
@@ -728,6 +741,7 @@ struct Exploration::Impl {
       obs.direction = Rotate(-par_since.theta, ev.direction);
       obs.turn_seen = !outline_turn_unknown.count(id) && !carrier_turn_assumed;
       obs.carrier_turn_assumed = carrier_turn_assumed;
+      obs.carrier_still_confidence = carrier_still_confidence;
       obs.extra_sigma_m = std::hypot(outline_sigma.count(id) ? outline_sigma[id] : 0.0,
                                      outline_sigma.count(par) ? outline_sigma[par] : 0.0);
       // The carrier's own fit errs too, and its turn's error grows with the

@@ -345,10 +345,24 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
       // moment that slowed proves nothing by itself: a free object turns away
       // and the finger slides along its side. It is checked by a push through
       // the centroid in the same direction, which either slows too or does not.
+      // How far it kept up with the finger over a whole push through its
+      // centroid, relative to its carrier: a free object goes with the
+      // finger. This sees a stop that the end speed misses when the carrier
+      // moved too and its marks were hidden in a frame, so that the end speed
+      // was the world's (random-23: 1 mm relative over 50 mm of finger).
+      const auto at = CentroidOffsets(c.motions, shape.centroid);
+      auto kept_up = [&](std::size_t i) {
+        const PushObservation* p = u[i];
+        if (!(p->finger_travel_m > 0.01) || i + 1 >= at.size()) return 1.0;
+        return (at[i + 1] - at[i]).dot(p->direction) / p->finger_travel_m;
+      };
       std::vector<const PushObservation*> stops;
       const PushObservation* doubt = nullptr;
-      for (const auto* p : u) {
-        if (p->blocked || (p->through_centroid && p->end_speed_ratio < o.doubtful_ratio)) {
+      for (std::size_t i = 0; i < u.size(); ++i) {
+        const PushObservation* p = u[i];
+        const double ratio =
+            p->through_centroid ? std::min(p->end_speed_ratio, kept_up(i)) : p->end_speed_ratio;
+        if (p->blocked || (p->through_centroid && ratio < o.doubtful_ratio)) {
           stops.push_back(p);
           if (doubt && p->direction.dot(doubt->direction) > 0.7) doubt = nullptr;
         } else if (!p->through_centroid && p->end_speed_ratio < o.doubtful_ratio) {
@@ -410,7 +424,8 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
   return v;
 }
 
-// A verdict that took a round carrier's unseen turn as none is a guess.
+// A verdict that took a round carrier's unseen turn as none is a guess, and
+// one that took an unseen carrier as still is no surer than its `fixed`.
 Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u,
                const ChildShape& shape, const ClassifyOptions& o) {
   Verdict v = SettleSeen(c, u, shape, o);
@@ -421,6 +436,15 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
     k.confidence = std::min(k.confidence, o.round_fixed_confidence);
     k.reason = (k.reason ? *k.reason + "; " : std::string()) +
                "its round carrier moved and its turn could not be seen: taken as none";
+  }
+  double still = 1.0;
+  for (const auto* p : u)
+    if (p->carrier_still_confidence) still = std::min(still, *p->carrier_still_confidence);
+  if (k.confidence > still) {
+    k.confidence = still;
+    k.reason = (k.reason ? *k.reason + "; " : std::string()) +
+               "its carrier's motion was not seen: taken as none, as its own pushes never "
+               "moved it";
   }
   return v;
 }

@@ -19,6 +19,7 @@
 // moved may be an axis the finger could not turn, so its `fixed` is never confident.
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,7 +43,9 @@ struct PushObservation {
   /// through the centroid, and asks for one otherwise.
   double end_speed_ratio = 1.0;
   bool through_centroid = false;  ///< the push had (nearly) no moment
-  bool touched = true;            ///< the finger met the child
+  /// How far the finger went after it touched the child (0: not known).
+  double finger_travel_m = 0.0;
+  bool touched = true;  ///< the finger met the child
   /// How far the child's marks moved in the world: the mark-to-world mapping's
   /// scale error (ClassifyOptions::scale_error) grows with it.
   double world_motion_m = 0.0;
@@ -55,6 +58,10 @@ struct PushObservation {
   /// The carrier moved but its turn could not be seen (a round outline):
   /// `before`/`after` take it as not turned, so the verdict is a guess.
   bool carrier_turn_assumed = false;
+  /// The carrier's motion was not seen at all (no marks, no outline) and was
+  /// taken as none, because its own pushes never moved it: the verdict is no
+  /// surer than that carrier's `fixed` (nullopt: the carrier's motion was seen).
+  std::optional<double> carrier_still_confidence;
   /// How far the point it turned about wandered between the frames of the
   /// push (measured in the world, for objects on the floor); nullopt when
   /// not measured.

@@ -186,6 +186,34 @@ TEST(ExploreTest, ABoundedBoxThatTurnsAtItsStopIsNotAnAxis) {
   ExpectArcRight(Explore(s), "obj3");
 }
 
+TEST(ExploreTest, AFreeBoxOnAHiddenCarrierThatNeverMovedIsTakenAsStill) {
+  // random-7 again: a box covers the axis cylinder it stands on, so neither
+  // marks nor the outline follow the cylinder when the box is pushed. The
+  // cylinder never moved under the finger (fixed at 0.5: round, so perhaps
+  // an axis), and the box's motion is taken as relative to a still carrier,
+  // no surer than that. It was unknown.
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-7-bounded-box-turns-at-its-stop.json");
+  const Explored e = Explore(s);
+  const auto* a = ExpectArcRight(e, "obj1");
+  ASSERT_TRUE(a && !a->node_id.empty());
+  EXPECT_LE(a->confidence, 0.5);
+  const model::Arc* arc = e.out.model.SupportOf(a->node_id);
+  ASSERT_TRUE(arc && arc->constraint.reason);
+  EXPECT_NE(arc->constraint.reason->find("carrier's motion was not seen"), std::string::npos)
+      << *arc->constraint.reason;
+}
+
+TEST(ExploreTest, ABoundedChildThatStoppedWhileItsRailCarrierWentOnIsBounded) {
+  // random-23 at 3x noise: a bounded cylinder on a rail box. Pushed through
+  // its centroid it met its bound after 1 mm, and the finger pushed both on
+  // along the rail; the carrier's marks were hidden in a frame, so the end
+  // speed was the world's (34%), and the child was free at 0.84.
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-23-bounded-on-a-rail-3x-noise.json");
+  ExpectArcRight(Explore(s), "obj1");
+}
+
 TEST(ExploreTest, WithEveryMarkHiddenOutlinesStandInAndNoArcIsWrong) {
   // The camera sees no mark: what the pushes did comes from the outlines in
   // the top range images, coarser than marks. Each arc is then right, or

@@ -172,6 +172,53 @@ TEST(ClassifyTest, AStallWithAMomentIsCheckedThroughTheCentroidBeforeItCountsAsA
   EXPECT_TRUE(free.settled);
 }
 
+TEST(ClassifyTest, APushThroughTheCentroidThatTheChildDidNotKeepUpWithIsABound) {
+  // random-23: the child met its bound and the finger pushed child and rail
+  // carrier on together. The end speed, taken in the world because the
+  // carrier's marks were hidden in a frame, looked brisk; relative to its
+  // carrier the child went 1 mm over 50 mm of finger.
+  std::mt19937_64 rng(11);
+  PushObservation turned = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.004, 0}), {1, 0}, &rng);
+  turned.end_speed_ratio = 0.2;
+  turned.finger_travel_m = 0.04;
+  model::Motion2 nudge;
+  nudge.t = {0.001, 0};
+  PushObservation along = Observe(nudge, {1, 0}, &rng);
+  along.through_centroid = true;
+  along.end_speed_ratio = 0.6;
+  along.finger_travel_m = 0.05;
+  const auto held = ClassifyByModelSelection({turned, along}, Box(), Options());
+  EXPECT_EQ(held.constraint.type, ConstraintType::kBounded);
+  EXPECT_LT(held.next_direction.x(), -0.99);  // its other side is next
+
+  // Kept up with the finger: free.
+  model::Motion2 slide;
+  slide.t = {0.045, 0};
+  PushObservation went = Observe(slide, {1, 0}, &rng);
+  went.through_centroid = true;
+  went.end_speed_ratio = 0.6;
+  went.finger_travel_m = 0.05;
+  const auto free = ClassifyByModelSelection({turned, went}, Box(), Options());
+  EXPECT_EQ(free.constraint.type, ConstraintType::kFree);
+  EXPECT_TRUE(free.settled);
+}
+
+TEST(ClassifyTest, AChildOfAnUnseenCarrierTakenAsStillIsNoSurerThanThatCarriersFixed) {
+  std::mt19937_64 rng(12);
+  auto obs = Observe(AboutPoint(0.15, {0.13, 0.07}, {0.03, 0.004}), {1, 0}, &rng);
+  obs.carrier_still_confidence = 0.5;  // round and never turned: fixed, or an axis
+  const auto v = ClassifyByModelSelection({obs}, Box(), Options());
+  EXPECT_EQ(v.constraint.type, ConstraintType::kFree);
+  EXPECT_TRUE(v.settled);
+  EXPECT_LE(v.constraint.confidence, 0.5);
+  ASSERT_TRUE(v.constraint.reason);
+  EXPECT_NE(v.constraint.reason->find("carrier's motion was not seen"), std::string::npos)
+      << *v.constraint.reason;
+  // A carrier surely fixed costs nothing.
+  obs.carrier_still_confidence = 1.0;
+  EXPECT_GT(ClassifyByModelSelection({obs}, Box(), Options()).constraint.confidence, 0.95);
+}
+
 TEST(ClassifyTest, AVerdictOnARoundCarrierWhoseTurnWasNotSeenIsAGuess) {
   // The carrier's translation came from its round outline and its turn was
   // taken as none: the child's relative motion is that assumption's.
