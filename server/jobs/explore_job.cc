@@ -27,7 +27,10 @@ struct ArcState {
   learn::Verdict verdict;
   std::string failure;  // why the last push told nothing, if it did not
   bool given_up = false;
-  int failed_pushes = 0;   // pushes the manipulator could not make
+  int failed_pushes = 0;  // pushes the manipulator could not make
+  // After a failed push, the retry goes this way through the centroid: an
+  // edge contact on a carved footprint may lie outside the real object.
+  std::optional<Eigen::Vector2d> retry_through_centroid;
   std::string bounded_by;  // a neighbour that stopped it where its bound would be
 };
 
@@ -351,6 +354,10 @@ struct Exploration::Impl {
     } else if (!intent.avoid.empty()) {
       intent.kind = learn::PushIntent::Kind::kNewDirection;
     }
+    if (st.retry_through_centroid) {
+      intent.kind = learn::PushIntent::Kind::kThroughCentroid;
+      intent.direction = *st.retry_through_centroid;
+    }
     if (manual && manual->travel_m) intent.travel_m = *manual->travel_m;
     if (manual && manual->direction && !manual->start) {
       intent.kind = learn::PushIntent::Kind::kThroughCentroid;
@@ -471,6 +478,7 @@ struct Exploration::Impl {
         timing.camera_s - camera_before;  // frames taken during the push are the camera's
     if (!pushed.ok()) {
       st.failure = "push failed: " + pushed.error;
+      st.retry_through_centroid = plan.value->direction;
       // Tried again once (a fault may pass); a second failure is not
       // repeated to the budget's end (random-26 at 3x: five misses of a
       // finger that touched nothing where the model had the object).
@@ -482,6 +490,7 @@ struct Exploration::Impl {
       return;
     }
     grab(pushed.value->duration_s);
+    st.retry_through_centroid.reset();
     if (!camera_error.empty()) {
       st.failure = "camera: " + camera_error;
       still.reset();

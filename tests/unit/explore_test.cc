@@ -214,6 +214,16 @@ TEST(ExploreTest, ABoundedChildThatStoppedWhileItsRailCarrierWentOnIsBounded) {
   ExpectArcRight(Explore(s), "obj1");
 }
 
+TEST(ExploreTest, AFingerThatMissedTriesAgainThroughTheCentroid) {
+  // random-26 at 3x noise: the carving gave a cylinder on a turning box a
+  // footprint with a corner outside the real cylinder, and the push with the
+  // largest moment aimed there: the finger touched nothing, twice, and the
+  // arc stayed unknown. The retry now goes through the centroid.
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-26-missed-cylinder-3x-noise.json");
+  ExpectArcRight(Explore(s), "obj1");
+}
+
 TEST(ExploreTest, WithEveryMarkHiddenOutlinesStandInAndNoArcIsWrong) {
   // The camera sees no mark: what the pushes did comes from the outlines in
   // the top range images, coarser than marks. Each arc is then right, or
