@@ -479,6 +479,7 @@ struct Exploration::Impl {
     if (!pushed.ok()) {
       st.failure = "push failed: " + pushed.error;
       st.retry_through_centroid = plan.value->direction;
+      ++out.failed_pushes;
       // Tried again once (a fault may pass); a second failure is not
       // repeated to the budget's end (random-26 at 3x: five misses of a
       // finger that touched nothing where the model had the object).

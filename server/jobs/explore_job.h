@@ -66,6 +66,9 @@ struct ExploreOutput {
   model::Model model;
   scan::ScanOutput scan;
   std::vector<PushLog> pushes;
+  /// Pushes the manipulator could not make (a fault, or a finger that
+  /// touched nothing); not in `pushes`, which holds those that were made.
+  int failed_pushes = 0;
   double mark_sigma_m = 0.0;  ///< measured noise of one mark coordinate
   ExploreTimings timings;
 };

@@ -345,6 +345,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
       // moment that slowed proves nothing by itself: a free object turns away
       // and the finger slides along its side. It is checked by a push through
       // the centroid in the same direction, which either slows too or does not.
+      //
       // How far it kept up with the finger over a whole push through its
       // centroid, relative to its carrier: a free object goes with the
       // finger. This sees a stop that the end speed misses when the carrier

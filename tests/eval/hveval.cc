@@ -71,7 +71,7 @@ const char* kClasses[] = {"unknown", "free", "bounded", "rail", "axis", "fixed"}
 
 struct ExploreTally {
   int scenes = 0, failed = 0, scenes_all_right = 0, arcs = 0, right = 0, pushes = 0,
-      confident_wrong = 0, unknown = 0;
+      confident_wrong = 0, unknown = 0, failed_pushes = 0;
   int scan_right_scenes = 0, scan_right_arcs = 0, scan_right_arcs_right = 0;
   int class_total[6] = {}, class_right[6] = {};
   double rail_err_sum = 0, rail_err_max = 0, axis_err_sum = 0, axis_err_max = 0;
@@ -140,6 +140,7 @@ void RunExplore(hv::scene::Scene s, double noise, hv::jobs::Estimator est, Explo
   t->arcs += static_cast<int>(sc.arcs.size());
   t->right += right;
   t->pushes += sc.pushes;
+  t->failed_pushes += out.value->failed_pushes;
   t->confident_wrong += sc.ConfidentlyWrong();
   t->scenes_all_right += right == static_cast<int>(sc.arcs.size());
   std::string wrong;
@@ -194,6 +195,8 @@ void ExploreSummary(const std::string& name, const ExploreTally& t) {
       n, t.scan_right_scenes, n, t.scan_right_arcs_right, t.scan_right_arcs, n,
       t.scan_right_arcs ? 100.0 * t.scan_right_arcs_right / t.scan_right_arcs : 0.0);
   std::printf("%s_pushes_per_object=%.2f\n", n, t.arcs ? double(t.pushes) / t.arcs : 0.0);
+  // Not in pushes_per_object: attempts the manipulator could not make.
+  std::printf("%s_failed_pushes=%d\n", n, t.failed_pushes);
   if (t.rail_n)
     std::printf("%s_rail_direction_error_deg_mean=%.3f\n%s_rail_direction_error_deg_max=%.3f\n", n,
                 t.rail_err_sum / t.rail_n * 180 / M_PI, n, t.rail_err_max * 180 / M_PI);
