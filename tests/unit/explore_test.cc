@@ -183,18 +183,15 @@ TEST(ExploreTest, ABoundedBoxThatTurnsAtItsStopIsNotAnAxis) {
   // an axis's stays within 0.01 mm.
   const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
                                               "/random-7-bounded-box-turns-at-its-stop.json");
-  ExpectArcRight(Explore(s), "obj3");
-}
+  const Explored e = Explore(s);
+  ExpectArcRight(e, "obj3");
 
-TEST(ExploreTest, AFreeBoxOnAHiddenCarrierThatNeverMovedIsTakenAsStill) {
-  // random-7 again: a box covers the axis cylinder it stands on, so neither
+  // In the same scene (one exploration serves both, as it is slow under the
+  // sanitizers): a box covers the axis cylinder it stands on, so neither
   // marks nor the outline follow the cylinder when the box is pushed. The
   // cylinder never moved under the finger (fixed at 0.5: round, so perhaps
   // an axis), and the box's motion is taken as relative to a still carrier,
   // no surer than that. It was unknown.
-  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                              "/random-7-bounded-box-turns-at-its-stop.json");
-  const Explored e = Explore(s);
   const auto* a = ExpectArcRight(e, "obj1");
   ASSERT_TRUE(a && !a->node_id.empty());
   EXPECT_LE(a->confidence, 0.5);
