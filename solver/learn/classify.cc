@@ -431,22 +431,21 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
                const ChildShape& shape, const ClassifyOptions& o) {
   Verdict v = SettleSeen(c, u, shape, o);
   model::Constraint& k = v.constraint;
+  auto cap = [&](double limit, const char* why) {
+    k.confidence = std::min(k.confidence, limit);
+    k.reason = (k.reason ? *k.reason + "; " : std::string()) + why;
+  };
   if (k.confidence > 0 && std::any_of(u.begin(), u.end(), [](const PushObservation* p) {
         return p->carrier_turn_assumed;
-      })) {
-    k.confidence = std::min(k.confidence, o.round_fixed_confidence);
-    k.reason = (k.reason ? *k.reason + "; " : std::string()) +
-               "its round carrier moved and its turn could not be seen: taken as none";
-  }
+      }))
+    cap(o.round_fixed_confidence,
+        "its round carrier moved and its turn could not be seen: taken as none");
   double still = 1.0;
   for (const auto* p : u)
     if (p->carrier_still_confidence) still = std::min(still, *p->carrier_still_confidence);
-  if (k.confidence > still) {
-    k.confidence = still;
-    k.reason = (k.reason ? *k.reason + "; " : std::string()) +
-               "its carrier's motion was not seen: taken as none, as its own pushes never "
-               "moved it";
-  }
+  if (k.confidence > still)
+    cap(still,
+        "its carrier's motion was not seen: taken as none, as its own pushes never moved it");
   return v;
 }
 

@@ -181,24 +181,23 @@ TEST(ClassifyTest, APushThroughTheCentroidThatTheChildDidNotKeepUpWithIsABound) 
   PushObservation turned = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.004, 0}), {1, 0}, &rng);
   turned.end_speed_ratio = 0.2;
   turned.finger_travel_m = 0.04;
-  model::Motion2 nudge;
-  nudge.t = {0.001, 0};
-  PushObservation along = Observe(nudge, {1, 0}, &rng);
-  along.through_centroid = true;
-  along.end_speed_ratio = 0.6;
-  along.finger_travel_m = 0.05;
-  const auto held = ClassifyByModelSelection({turned, along}, Box(), Options());
+  // Pushed 50 mm along +x through the centroid, it slid `slid_m`, and its end
+  // looked brisk.
+  auto along_x = [&](double slid_m) {
+    model::Motion2 slide;
+    slide.t = {slid_m, 0};
+    PushObservation p = Observe(slide, {1, 0}, &rng);
+    p.through_centroid = true;
+    p.end_speed_ratio = 0.6;
+    p.finger_travel_m = 0.05;
+    return p;
+  };
+  const auto held = ClassifyByModelSelection({turned, along_x(0.001)}, Box(), Options());
   EXPECT_EQ(held.constraint.type, ConstraintType::kBounded);
   EXPECT_LT(held.next_direction.x(), -0.99);  // its other side is next
 
   // Kept up with the finger: free.
-  model::Motion2 slide;
-  slide.t = {0.045, 0};
-  PushObservation went = Observe(slide, {1, 0}, &rng);
-  went.through_centroid = true;
-  went.end_speed_ratio = 0.6;
-  went.finger_travel_m = 0.05;
-  const auto free = ClassifyByModelSelection({turned, went}, Box(), Options());
+  const auto free = ClassifyByModelSelection({turned, along_x(0.045)}, Box(), Options());
   EXPECT_EQ(free.constraint.type, ConstraintType::kFree);
   EXPECT_TRUE(free.settled);
 }
