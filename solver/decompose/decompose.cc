@@ -16,6 +16,8 @@ constexpr int kFlushBandVoxels = 1;        // "flush with the outline below": wi
 constexpr int kOverhangRaggedSlices = 6;   // an overhang's ragged underside: this many slices
 constexpr double kPiecesFill = 0.9;        // pieces of one cross-section fill this much of it
 constexpr int kStrayReachVoxels = 4;       // ragged edge cells of a taller neighbour: this near it
+constexpr double kOverhangShare = 0.03;    // a cross-section this much over nothing overhangs
+constexpr double kUnderOverhangShare = 0.9;  // a fragment this much under an overhang is its shadow
 
 double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
@@ -88,6 +90,44 @@ SliceMask StraysOfColumn(const SliceMask& rest, const SliceMask& column, const S
     if (towards_body.dot(cell) < face)
       strays.in[static_cast<int>(cell.y()) * nx + static_cast<int>(cell.x())] = 1;
   return strays;
+}
+
+// Whether a cross-section overhangs slice `k_base`: more than kOverhangShare
+// of its cells lie over no body, beyond the voxel of ragged edge the carving
+// leaves. A taller neighbour is a prism standing on the floor, body under all
+// of its cross-section; an object that overhangs what carries it is not.
+bool OverhangsItsBase(const std::vector<int>& cells, const carve::Volume& vol, int k_base) {
+  const int nx = vol.nx(), ny = vol.ny();
+  SliceMask base{nx, ny, std::vector<std::uint8_t>(static_cast<std::size_t>(nx) * ny, 0)};
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) base.in[j * nx + i] = carve::IsBody(vol.at(i, j, k_base));
+  const SliceMask near_base = Dilate(base, kFlushBandVoxels);
+  int over_nothing = 0;
+  for (int c : cells) over_nothing += !near_base.in[c];
+  return over_nothing > kOverhangShare * static_cast<double>(cells.size());
+}
+
+// Body the carving left under an object that overhangs its carrier: no view
+// sees under an overhang, so the unseen space there stays body and joins the
+// carrier's top slices as spurs and rims. It is neither object's: the
+// carrier's cells between `k_ref` (a slice with the carrier's own outline)
+// and the object's first slice `k` that lie under the object's cross-section
+// `column` and outside that outline (within a voxel) are dropped. Without
+// this the carrier's footprint takes in the overhang.
+void DropUnderside(int carrier, const SliceMask& column, int k, int k_ref,
+                   std::vector<int>* owner) {
+  const int nx = column.nx, ny = column.ny;
+  const std::size_t slice = static_cast<std::size_t>(nx) * ny;
+  if (k_ref >= k - 1) return;
+  SliceMask outline{nx, ny, std::vector<std::uint8_t>(slice, 0)};
+  for (std::size_t c = 0; c < slice; ++c) outline.in[c] = (*owner)[k_ref * slice + c] == carrier;
+  const SliceMask near_outline = Dilate(outline, kFlushBandVoxels);
+  const SliceMask near_column = Dilate(column, kFlushBandVoxels);  // its ragged edge too
+  for (int kk = k_ref + 1; kk < k; ++kk)
+    for (std::size_t c = 0; c < slice; ++c) {
+      int& own = (*owner)[kk * slice + c];
+      if (own == carrier && near_column.in[c] && !near_outline.in[c]) own = -1;
+    }
 }
 
 // What an object holds: its voxels, highest slice and the cells its columns span.
@@ -241,6 +281,12 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
     SliceMask column;
   };
   std::vector<Split> splits;
+  // A slice of an object (below k) that shows its own outline: its first,
+  // unless its underside is an overhang's, ragged for a few slices.
+  auto outline_slice = [&](int ob, int k) {
+    const Building& b = objects[ob];
+    return b.overhangs ? std::min(k - 1, b.k_base + kOverhangRaggedSlices) : b.k_base;
+  };
 
   std::vector<int> comp(slice);
   for (int k = 0; k < nz; ++k) {
@@ -383,20 +429,35 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
               chain.push_back(carrier);
             }
             const int from = chain.back();
-            objects.push_back({objects[from].parent, objects[from].k_base, k});
-            for (int kk = objects[from].k_base; kk < k; ++kk)
-              for (int c : cells) {
-                int& own = owner[kk * slice + c];
-                if (std::find(chain.begin(), chain.end(), own) != chain.end()) own = assign;
-              }
-            splits.push_back({from, assign, k, c_mask});
+            if (OverhangsItsBase(cells, vol, objects[from].k_base)) {
+              // Flush on one side but wider than what stands under it at
+              // the bottom: it overhangs, so it stands on what it is flush
+              // with (random-5: a box overhanging the cylinder it stands on).
+              objects.push_back({main, k, k, true});
+              DropUnderside(main, c_mask, k, outline_slice(main, k), &owner);
+            } else {
+              objects.push_back({objects[from].parent, objects[from].k_base, k});
+              for (int kk = objects[from].k_base; kk < k; ++kk)
+                for (int c : cells) {
+                  int& own = owner[kk * slice + c];
+                  if (std::find(chain.begin(), chain.end(), own) != chain.end()) own = assign;
+                }
+              splits.push_back({from, assign, k, c_mask});
+            }
           } else {
             objects.push_back({main, k, k});
+            // Within the outline below, but its corners may overhang.
+            DropUnderside(main, c_mask, k, outline_slice(main, k), &owner);
           }
         } else {
           assign = static_cast<int>(
               objects.size());  // overhanging or bridging: carried by the main support
           objects.push_back({main, k, k, bridged == 0});
+          if (bridged == 0) {
+            SliceMask column{nx, ny, std::vector<std::uint8_t>(slice, 0)};
+            for (int c : cells) column.in[c] = 1;
+            DropUnderside(main, column, k, outline_slice(main, k), &owner);
+          }
         }
       }
       for (int c : cells) owner[k * slice + c] = assign;
@@ -454,6 +515,39 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
     }
   }
   auto fragment = [&](int ob) { return IsFragment(extent[ob], objects[ob].k_split, o); };
+  // A fragment under an object that overhangs its carrier and begins above
+  // the fragment's top (nearly all its cells under that object's columns) is
+  // the unseen space under the overhang (see DropUnderside): dropped.
+  std::vector<int> overhanging;
+  std::vector<SliceMask> overhang_columns;
+  std::vector<std::vector<int>> fragment_cells(n_obj);
+  {
+    std::vector<int> column_of(n_obj, -1);
+    for (int ob = 0; ob < n_obj; ++ob)
+      if (objects[ob].overhangs && extent[ob].voxels > 0 && !fragment(ob)) {
+        column_of[ob] = static_cast<int>(overhanging.size());
+        overhanging.push_back(ob);
+        overhang_columns.push_back({nx, ny, std::vector<std::uint8_t>(slice, 0)});
+      }
+    for (int k = 0; k < nz; ++k)
+      for (std::size_t c = 0; c < slice; ++c) {
+        const int ob = owner[k * slice + c];
+        if (ob < 0) continue;
+        if (column_of[ob] >= 0) overhang_columns[column_of[ob]].in[c] = 1;
+        if (fragment(ob)) fragment_cells[ob].push_back(static_cast<int>(c));
+      }
+    for (auto& m : overhang_columns) m = Dilate(m, kFlushBandVoxels);
+  }
+  auto UnderAnOverhang = [&](int ob, int top) {
+    std::vector<int>& cells = fragment_cells[ob];
+    std::sort(cells.begin(), cells.end());
+    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+    for (std::size_t i = 0; i < overhanging.size(); ++i)
+      if (objects[overhanging[i]].k_base > top &&
+          ShareWithin(cells, overhang_columns[i]) >= kUnderOverhangShare)
+        return true;
+    return false;
+  };
   std::vector<int> remap(n_obj, -1);  // -1 kept, >= 0 merged into, -2 dropped
   for (int ob = 0; ob < n_obj; ++ob) {
     if (extent[ob].voxels == 0) {
@@ -461,6 +555,10 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
       continue;
     }
     if (!fragment(ob)) continue;
+    if (UnderAnOverhang(ob, extent[ob].top)) {
+      remap[ob] = -2;
+      continue;
+    }
     int best = -2, best_n = 0;
     for (const auto& [pair, n] : touching) {
       if (pair.first == ob && !fragment(pair.second) && n > best_n) best = pair.second, best_n = n;
@@ -541,7 +639,10 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
       for (const Eigen::Vector2d& corner : {Eigen::Vector2d(-1, -1), Eigen::Vector2d(1, -1),
                                             Eigen::Vector2d(1, 1), Eigen::Vector2d(-1, 1)}) {
         const Eigen::Vector2d q = ctr + 0.5 * s * corner;
-        all_pts[id].push_back(q);
+        // Not above its top: a ragged top layer, or a ghost the carving left
+        // on it beside what it carries (random-40: 8 mm beyond a cylinder's
+        // edge), is not its outline.
+        if (k <= k_max[id]) all_pts[id].push_back(q);
         if (k == k_min[id]) low_pts[id].push_back(q);
         if (k == k_max[id]) top_pts[id].push_back(q);
       }

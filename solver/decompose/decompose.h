@@ -43,7 +43,7 @@ struct Part {
   double top_height = 0.0;
   double volume = 0.0;
   int voxels = 0;
-  Polygon2 footprint;  ///< convex hull of its cells, world, counter-clockwise
+  Polygon2 footprint;  ///< convex hull of its cells up to its top, world, counter-clockwise
   Polygon2 contact;    ///< convex hull of its lowest slice: where it touches what carries it
   Polygon2 top;        ///< convex hull of its highest slice
 };

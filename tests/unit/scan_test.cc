@@ -201,6 +201,45 @@ TEST(ScanTest, ATallStackNearACornerCastsNoGhost) {
   EXPECT_TRUE(scored->AllRight(kCentroidTolM, kMinIoU)) << scored->Line("random-23");
 }
 
+// A child wider than its carrier on one side and flush with it on another
+// (kept as the generator made them, at 3x noise): random-5, a box on a
+// cylinder; random-4, a box across a thin box. Flush, the child looked like a
+// taller neighbour standing on the floor, and took the carrier's columns
+// under it: one object too few. A neighbour is body down to the floor under
+// all of its cross-section; an overhang is not. The carving also joined the
+// child's ragged underside to the carrier's top, and the carrier's footprint
+// took in the overhang: the planner then pushed random-5's cylinder at a
+// tangent and called it a rail. Its footprint must keep within two voxels of
+// the true circle.
+TEST(ScanTest, AChildOverhangingItsCarrierOnOneSideStandsOnIt) {
+  for (const char* name : {"random-5-overhang-on-a-cylinder-3x-noise.json",
+                           "random-4-overhang-on-a-box-3x-noise.json"}) {
+    const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/" + name);
+    devices::EmulatedRig rig(s);
+    const auto out = Scan(rig, s.name);
+    ASSERT_TRUE(out.ok()) << name << ": " << out.error;
+    const auto score = hv::testing::ScoreScan(s, rig.TruthForEvaluation(), *out.value);
+    std::printf("%s\n", score.Line(s.name).c_str());
+    EXPECT_EQ(score.found_objects, score.expected_objects) << name;
+    EXPECT_EQ(score.matched, score.expected_objects) << name;
+    EXPECT_EQ(score.parents_right, score.expected_objects) << name;
+    EXPECT_TRUE(score.adjacency_right && score.free_arcs_right) << name;
+    EXPECT_LT(score.max_centroid_error_m, 0.003) << name;
+    const scene::SceneObject& carrier = s.objects[0];
+    if (carrier.shape.type != scene::Shape::Type::kCylinder) continue;
+    const Eigen::Vector2d centre(carrier.pose.x, carrier.pose.y);
+    for (const auto& node : out.value->model.nodes) {
+      if (node.kind != model::NodeKind::kObject || node.bbox_min.z() > kVoxelM) continue;
+      double reach = 0;
+      for (const Eigen::Vector2d& v : node.footprint)
+        reach = std::max(reach, (v - centre).norm() - carrier.shape.radius);
+      std::printf("%s: the carrier's footprint reaches %.1f mm outside its circle\n", name,
+                  reach * 1e3);
+      EXPECT_LT(reach, 2 * kVoxelM) << name;
+    }
+  }
+}
+
 TEST(ScanTest, AllInvalidRangeImagesFailWithAReason) {
   scene::Scene s = scene::DefaultScene();
   s.devices.range_sensor.dropout = 1.0;
