@@ -754,6 +754,7 @@ struct Exploration::Impl {
       obs.carrier_still_confidence = carrier_still_confidence;
       obs.extra_sigma_m = std::hypot(outline_sigma.count(id) ? outline_sigma[id] : 0.0,
                                      outline_sigma.count(par) ? outline_sigma[par] : 0.0);
+      obs.outline_tracked = outline_sigma.count(id) || outline_sigma.count(par);
       // The carrier's own fit errs too, and its turn's error grows with the
       // distance to the child's marks (two marks 14 mm apart on a covered
       // carrier turn it by about 3 mrad of noise at 3x noise: 0.1 mm at the
@@ -814,6 +815,30 @@ struct Exploration::Impl {
         // The free space stays where the carrier is, so it is not moved.
       }
     }
+    // What nobody saw (no marks, no outline: every mark hidden, say) rode
+    // along on its carrier, as far as anyone can tell: without this its node
+    // stays where the carrier left it, and its next push is planned there.
+    std::map<std::string, Motion2> moved;
+    for (const auto& [id, s] : seen)
+      if (s.motion) moved[id] = *s.motion;
+    for (bool more = true; more;) {
+      more = false;
+      for (const auto& a : m.arcs) {
+        if (a.kind != model::ArcKind::kSupport || seen.count(a.child) || moved.count(a.child) ||
+            !moved.count(a.parent))
+          continue;
+        model::Node* n = NodeOf(&m, a.child);
+        if (!n) continue;
+        const Motion2 carried = moved[a.parent];
+        learn::MoveNode(n, carried);
+        since_scan[a.child] = motion::Compose(carried, since_scan[a.child]);
+        moved[a.child] = carried;
+        more = true;
+      }
+    }
+    for (auto& a : m.arcs)
+      if (a.kind == model::ArcKind::kSupport && !seen.count(a.child) && moved.count(a.child))
+        a.contact_polygon = learn::MovePolygon(a.contact_polygon, moved[a.child]);
 
     // Classify each arc that got evidence.
     for (const auto& id : evidence_for) {

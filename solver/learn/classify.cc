@@ -425,8 +425,9 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
   return v;
 }
 
-// A verdict that took a round carrier's unseen turn as none is a guess, and
-// one that took an unseen carrier as still is no surer than its `fixed`.
+// A verdict that took a round carrier's unseen turn as none is a guess, one
+// that rests on an outline's motion is coarse, and one that took an unseen
+// carrier as still is no surer than its `fixed`.
 Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u,
                const ChildShape& shape, const ClassifyOptions& o) {
   Verdict v = SettleSeen(c, u, shape, o);
@@ -440,6 +441,11 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
       }))
     cap(o.round_fixed_confidence,
         "its round carrier moved and its turn could not be seen: taken as none");
+  if (k.confidence > o.outline_confidence &&
+      std::any_of(u.begin(), u.end(), [](const PushObservation* p) { return p->outline_tracked; }))
+    cap(o.outline_confidence,
+        "its motion, or its carrier's, was seen only in the outline in range images: coarser than "
+        "marks");
   double still = 1.0;
   for (const auto* p : u)
     if (p->carrier_still_confidence) still = std::min(still, *p->carrier_still_confidence);
@@ -465,6 +471,8 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (!(axis_pivot_drift_m > 0)) return bad("axis_pivot_drift_m must be > 0");
   if (!(round_fixed_confidence >= 0 && round_fixed_confidence <= 1))
     return bad("round_fixed_confidence must be in [0, 1]");
+  if (!(outline_confidence >= 0 && outline_confidence <= 1))
+    return bad("outline_confidence must be in [0, 1]");
   if (min_marks < 2) return bad("min_marks must be >= 2");
   if (!(bounded_prior >= 0 && bounded_prior < 1)) return bad("bounded_prior must be in [0, 1)");
   if (!(bound_range_m > 0)) return bad("bound_range_m must be > 0");

@@ -52,6 +52,9 @@ struct PushObservation {
   /// Uncertainty of each point beyond the marks' noise: the child's or its
   /// carrier's motion came from the outline in range images, not from marks.
   double extra_sigma_m = 0.0;
+  /// The child's or its carrier's motion came from its outline in range
+  /// images (its marks were hidden): see ClassifyOptions::outline_confidence.
+  bool outline_tracked = false;
   /// false when a turn could not have been seen (a round body followed by its
   /// outline): sliding without turning then says nothing about a rail.
   bool turn_seen = true;
@@ -91,6 +94,12 @@ struct ClassifyOptions {
   /// The most a verdict resting on a turn nobody could see is worth: a round
   /// object's stillness, or a child whose round carrier moved.
   double round_fixed_confidence = 0.5;
+  /// The most a verdict resting on an outline's motion is worth. An outline
+  /// fit can settle in a wrong turn: a thin carrier that only shows its two
+  /// ends under the box it carries (random-4) seemed to turn 10 degrees on its
+  /// rail and was called bounded at 1.00; a covered axis carrier drifted and
+  /// was called bounded (random-30). Its residual does not show that.
+  double outline_confidence = 0.75;
   int min_marks = 2;                 ///< fewer marks seen: the push says nothing
   double min_rail_travel_m = 0.005;  ///< a rail slid less than this is slid along again
   /// A free slide does not exclude bounds beyond it (Fig. 9's priority 3):

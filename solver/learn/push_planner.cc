@@ -50,9 +50,29 @@ bool IsRound(const Polygon2& fp) {
   const Eigen::Vector2d c = PolygonCentroid(fp);
   double r = 0;
   for (const auto& p : fp) r = std::max(r, (p - c).norm());
+  const double area = std::abs(SignedArea(fp));
   // A disk fills the circle through its farthest point; a square fills 64% of
-  // it, a voxel disk's hull about 95%.
-  return r > 0 && std::abs(SignedArea(fp)) / (M_PI * r * r) > 0.85;
+  // it, a voxel disk's hull about 95%. But one ghost cell the carving left
+  // beside a cylinder moves that farthest point out: the hull of a real
+  // cylinder often fills less than 85% of the circle.
+  if (r > 0 && area / (M_PI * r * r) > 0.85) return true;
+  // So also its share of the smallest rectangle around it (one side on a
+  // hull edge): a disk fills pi/4 = 79% of it, a box's hull nearly all, and a
+  // ghost cell moves both little (over the scanned random scenes, cylinders
+  // 79-87%, boxes 80-100%, all but three boxes over 85%).
+  double min_rect = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < fp.size(); ++i) {
+    const Eigen::Vector2d e = fp[(i + 1) % fp.size()] - fp[i];
+    if (e.squaredNorm() == 0) continue;
+    const Eigen::Vector2d u = e.normalized(), v(-u.y(), u.x());
+    double lo_u = INFINITY, hi_u = -INFINITY, lo_v = INFINITY, hi_v = -INFINITY;
+    for (const auto& p : fp) {
+      lo_u = std::min(lo_u, u.dot(p)), hi_u = std::max(hi_u, u.dot(p));
+      lo_v = std::min(lo_v, v.dot(p)), hi_v = std::max(hi_v, v.dot(p));
+    }
+    min_rect = std::min(min_rect, (hi_u - lo_u) * (hi_v - lo_v));
+  }
+  return min_rect > 0 && area / min_rect < 0.85;
 }
 
 Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const PushIntent& intent,

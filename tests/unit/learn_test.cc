@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "solver/decompose/decompose.h"
 #include "solver/learn/classify.h"
 #include "solver/learn/model_update.h"
 #include "solver/learn/push_planner.h"
@@ -218,6 +219,26 @@ TEST(ClassifyTest, AChildOfAnUnseenCarrierTakenAsStillIsNoSurerThanThatCarriersF
   EXPECT_GT(ClassifyByModelSelection({obs}, Box(), Options()).constraint.confidence, 0.95);
 }
 
+TEST(ClassifyTest, AVerdictOnAnOutlinesMotionIsNoSurerThanTheOutline) {
+  // The same clear slide, once from marks and once from the outline in range
+  // images: an outline fit can settle in a wrong turn that its residual does
+  // not show, so the verdict is capped, with the reason.
+  std::mt19937_64 rng(13);
+  auto obs = Observe(AboutPoint(0.15, {0.13, 0.07}, {0.03, 0.004}), {1, 0}, &rng);
+  const auto by_marks = ClassifyByModelSelection({obs}, Box(), Options());
+  ASSERT_EQ(by_marks.constraint.type, ConstraintType::kFree);
+  EXPECT_GT(by_marks.constraint.confidence, 0.95);
+  obs.outline_tracked = true;
+  const auto by_outline = ClassifyByModelSelection({obs}, Box(), Options());
+  EXPECT_EQ(by_outline.constraint.type, ConstraintType::kFree);
+  EXPECT_TRUE(by_outline.settled);
+  EXPECT_LE(by_outline.constraint.confidence, Options().outline_confidence);
+  EXPECT_LT(Options().outline_confidence, 0.9);  // never counted as confident
+  ASSERT_TRUE(by_outline.constraint.reason);
+  EXPECT_NE(by_outline.constraint.reason->find("outline"), std::string::npos)
+      << *by_outline.constraint.reason;
+}
+
 TEST(ClassifyTest, AVerdictOnARoundCarrierWhoseTurnWasNotSeenIsAGuess) {
   // The carrier's translation came from its round outline and its turn was
   // taken as none: the child's relative motion is that assumption's.
@@ -375,6 +396,36 @@ TEST(PlannerTest, RoundnessTellsDisksFromSquares) {
   for (int k = 0; k < 40; ++k) disk.emplace_back(std::cos(k * M_PI / 20), std::sin(k * M_PI / 20));
   EXPECT_TRUE(IsRound(disk));
   EXPECT_FALSE(IsRound(square));
+}
+
+// A ghost cell the carving left beside a cylinder moves the hull's farthest
+// point out by a few voxels (random-40: 41 mm for a 33 mm cylinder); the
+// cylinder stays round, and a box with such a bump, at any yaw, does not
+// become round.
+TEST(PlannerTest, AGhostBumpKeepsADiskRoundAndABoxSquare) {
+  auto hull_with_bump = [](Polygon2 p, const Eigen::Vector2d& bump) {
+    p.push_back(bump);
+    return decompose::ConvexHull(p);
+  };
+  for (int step = 0; step < 12; ++step) {
+    const double yaw = step * M_PI / 12;
+    const Eigen::Rotation2Dd R(yaw);
+    Polygon2 disk, box;
+    for (int k = 0; k < 40; ++k)
+      disk.push_back(
+          R * Eigen::Vector2d(0.022 * std::cos(k * M_PI / 20), 0.022 * std::sin(k * M_PI / 20)));
+    for (const Eigen::Vector2d& corner :
+         {Eigen::Vector2d(0.03, 0.02), Eigen::Vector2d(-0.03, 0.02), Eigen::Vector2d(-0.03, -0.02),
+          Eigen::Vector2d(0.03, -0.02)})
+      box.push_back(R * corner);
+    // 6 mm beyond the disk's edge; 5 mm beyond the middle of the box's long side.
+    const Polygon2 bumped_disk = hull_with_bump(disk, R * Eigen::Vector2d(0.0, 0.028));
+    const Polygon2 bumped_box = hull_with_bump(box, R * Eigen::Vector2d(0.0, 0.025));
+    EXPECT_TRUE(IsRound(decompose::ConvexHull(disk))) << "yaw " << yaw;
+    EXPECT_TRUE(IsRound(bumped_disk)) << "yaw " << yaw;
+    EXPECT_FALSE(IsRound(box)) << "yaw " << yaw;
+    EXPECT_FALSE(IsRound(bumped_box)) << "yaw " << yaw;
+  }
 }
 
 // --- Graph updates -----------------------------------------------------------
