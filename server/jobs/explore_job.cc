@@ -196,7 +196,9 @@ constexpr double kCarrierOutrunsChildM = 0.003;
 // slides keeps its depth, so what tells is its outline, where the top meets
 // what is around it. Around its footprint (5 mm out), away from what stands
 // on it, at most 3 returns may change by more than 2 mm (noise is 0.3 mm);
-// and at least 20 returns must be there to judge.
+// and at least 20 of its own returns (above its base) must be there to judge.
+constexpr double kOwnReturnAboveBaseM = 0.003;
+
 bool StayedStill(const RangeImage& before, const RangeImage& after, const model::Model& m,
                  const std::string& id) {
   const model::Node* n = m.FindNode(id);
@@ -205,12 +207,17 @@ bool StayedStill(const RangeImage& before, const RangeImage& after, const model:
   for (const auto& a : m.arcs)
     if (a.kind == model::ArcKind::kSupport && a.parent == id)
       if (const model::Node* c = m.FindNode(a.child)) children.push_back(&c->footprint);
+  // Only its own returns (above its base) show where it is: the floor beside
+  // it changes only within a slide of its edge, which may be right under the
+  // child (random-32: a carrier as wide as its child slid along its rail
+  // under it, and the floor around them said "still").
   int seen = 0, changed = 0;
   const int w = before.intrinsics.width, h = before.intrinsics.height;
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       if (!before.HasReturn(u, v)) continue;
-      const Eigen::Vector2d p = before.WorldPoint(u, v).head<2>();
+      const Eigen::Vector3d q = before.WorldPoint(u, v);
+      const Eigen::Vector2d p = q.head<2>();
       if (!PolygonContains(n->footprint, p) &&
           decompose::ConvexDistance(n->footprint, Polygon2{p}) > 0.005)
         continue;
@@ -219,7 +226,7 @@ bool StayedStill(const RangeImage& before, const RangeImage& after, const model:
         near_child = near_child || PolygonContains(*c, p) ||
                      decompose::ConvexDistance(*c, Polygon2{p}) < 0.008;
       if (near_child) continue;
-      ++seen;
+      seen += q.z() > n->bbox_min.z() + kOwnReturnAboveBaseM;
       changed += !after.HasReturn(u, v) || std::abs(after.At(u, v) - before.At(u, v)) > 0.002f;
     }
   }

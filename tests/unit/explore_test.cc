@@ -221,6 +221,23 @@ TEST(ExploreTest, AFingerThatMissedTriesAgainThroughTheCentroid) {
   ExpectArcRight(Explore(s), "obj1");
 }
 
+TEST(ExploreTest, ACarrierThatSlidUnderItsChildIsNotTakenAsStill) {
+  // random-32: an axis cylinder on a rail cylinder about as wide. Pushed, the
+  // child turned and dragged its carrier a few millimetres along the rail,
+  // right under it. The top range images around the carrier, all floor, did
+  // not change, so it was "still", and the child's turn about a point that
+  // moved was called bounded at 1.00. Only the carrier's own returns tell.
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-32-carrier-slides-under-its-child.json");
+  const Explored e = Explore(s);
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  for (const auto& a : e.score.arcs) {
+    if (a.truth_id != "obj2") continue;
+    EXPECT_TRUE(a.found == ConstraintType::kAxis || a.found == ConstraintType::kUnknown)
+        << "found " << ToString(a.found) << " at " << a.confidence;
+  }
+}
+
 TEST(ExploreTest, WithEveryMarkHiddenOutlinesStandInAndNoArcIsWrong) {
   // The camera sees no mark: what the pushes did comes from the outlines in
   // the top range images, coarser than marks. Each arc is then right, or
