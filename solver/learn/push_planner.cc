@@ -57,9 +57,11 @@ bool IsRound(const Polygon2& fp) {
   // cylinder often fills less than 85% of the circle.
   if (r > 0 && area / (M_PI * r * r) > 0.85) return true;
   // So also its share of the smallest rectangle around it (one side on a
-  // hull edge): a disk fills pi/4 = 79% of it, a box's hull nearly all, and a
-  // ghost cell moves both little (over the scanned random scenes, cylinders
-  // 79-87%, boxes 80-100%, all but three boxes over 85%).
+  // hull edge; footprints are hulls): a disk fills pi/4 = 79% of it, a box's
+  // hull nearly all, and a ghost cell moves both little. Over the scans of
+  // the 40 random scenes at 1x and 3x: cylinders 79-90% (with the circle, 4
+  // of 122 missed, against 24 by the circle alone); boxes 72-100% (3 of 215,
+  // odd-shaped nodes, under 85%).
   double min_rect = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < fp.size(); ++i) {
     const Eigen::Vector2d e = fp[(i + 1) % fp.size()] - fp[i];
