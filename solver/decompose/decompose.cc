@@ -92,19 +92,24 @@ SliceMask StraysOfColumn(const SliceMask& rest, const SliceMask& column, const S
   return strays;
 }
 
-// Whether a cross-section overhangs slice `k_base`: more than kOverhangShare
-// of its cells lie over no body, beyond the voxel of ragged edge the carving
-// leaves. A taller neighbour is a prism standing on the floor, body under all
-// of its cross-section; an object that overhangs what carries it is not.
-bool OverhangsItsBase(const std::vector<int>& cells, const carve::Volume& vol, int k_base) {
-  const int nx = vol.nx(), ny = vol.ny();
-  SliceMask base{nx, ny, std::vector<std::uint8_t>(static_cast<std::size_t>(nx) * ny, 0)};
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) base.in[j * nx + i] = carve::IsBody(vol.at(i, j, k_base));
-  const SliceMask near_base = Dilate(base, kFlushBandVoxels);
+// Whether a cross-section overhangs a slice: more than kOverhangShare of its
+// cells lie over no body, beyond the voxel of ragged edge the carving leaves
+// (`near_body`: that slice's body cells dilated by it, see NearBody). A
+// taller neighbour is a prism standing on the floor, body under all of its
+// cross-section; an object that overhangs what carries it is not.
+bool Overhangs(const std::vector<int>& cells, const SliceMask& near_body) {
   int over_nothing = 0;
-  for (int c : cells) over_nothing += !near_base.in[c];
+  for (int c : cells) over_nothing += !near_body.in[c];
   return over_nothing > kOverhangShare * static_cast<double>(cells.size());
+}
+
+// Slice k's body cells, and those within kFlushBandVoxels of them.
+SliceMask NearBody(const carve::Volume& vol, int k) {
+  const int nx = vol.nx(), ny = vol.ny();
+  SliceMask body{nx, ny, std::vector<std::uint8_t>(static_cast<std::size_t>(nx) * ny, 0)};
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) body.in[j * nx + i] = carve::IsBody(vol.at(i, j, k));
+  return Dilate(body, kFlushBandVoxels);
 }
 
 // Body the carving left under an object that overhangs its carrier: no view
@@ -281,6 +286,8 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
     SliceMask column;
   };
   std::vector<Split> splits;
+  // Slices a taller neighbour would stand on, made once (see Overhangs).
+  std::map<int, SliceMask> near_body_at;
   // A slice of an object (below k) that shows its own outline: its first,
   // unless its underside is an overhang's, ragged for a few slices.
   auto outline_slice = [&](int ob, int k) {
@@ -429,7 +436,9 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
               chain.push_back(carrier);
             }
             const int from = chain.back();
-            if (OverhangsItsBase(cells, vol, objects[from].k_base)) {
+            const int k_from = objects[from].k_base;
+            if (!near_body_at.count(k_from)) near_body_at[k_from] = NearBody(vol, k_from);
+            if (Overhangs(cells, near_body_at[k_from])) {
               // Flush on one side but wider than what stands under it at
               // the bottom: it overhangs, so it stands on what it is flush
               // with (random-5: a box overhanging the cylinder it stands on).
@@ -453,11 +462,7 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
           assign = static_cast<int>(
               objects.size());  // overhanging or bridging: carried by the main support
           objects.push_back({main, k, k, bridged == 0});
-          if (bridged == 0) {
-            SliceMask column{nx, ny, std::vector<std::uint8_t>(slice, 0)};
-            for (int c : cells) column.in[c] = 1;
-            DropUnderside(main, column, k, outline_slice(main, k), &owner);
-          }
+          if (bridged == 0) DropUnderside(main, c_mask, k, outline_slice(main, k), &owner);
         }
       }
       for (int c : cells) owner[k * slice + c] = assign;
@@ -538,7 +543,7 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
       }
     for (auto& m : overhang_columns) m = Dilate(m, kFlushBandVoxels);
   }
-  auto UnderAnOverhang = [&](int ob, int top) {
+  auto under_an_overhang = [&](int ob, int top) {
     std::vector<int>& cells = fragment_cells[ob];
     std::sort(cells.begin(), cells.end());
     cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
@@ -555,7 +560,7 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
       continue;
     }
     if (!fragment(ob)) continue;
-    if (UnderAnOverhang(ob, extent[ob].top)) {
+    if (under_an_overhang(ob, extent[ob].top)) {
       remap[ob] = -2;
       continue;
     }

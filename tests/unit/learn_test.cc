@@ -219,6 +219,16 @@ TEST(ClassifyTest, AChildOfAnUnseenCarrierTakenAsStillIsNoSurerThanThatCarriersF
   EXPECT_GT(ClassifyByModelSelection({obs}, Box(), Options()).constraint.confidence, 0.95);
 }
 
+// A free verdict that an assumption capped: still free and settled, no more
+// confident than `limit`, and its reason says why (names `why`).
+void ExpectCappedFree(const Verdict& v, double limit, const std::string& why) {
+  EXPECT_EQ(v.constraint.type, ConstraintType::kFree);
+  EXPECT_TRUE(v.settled);
+  EXPECT_LE(v.constraint.confidence, limit);
+  ASSERT_TRUE(v.constraint.reason);
+  EXPECT_NE(v.constraint.reason->find(why), std::string::npos) << *v.constraint.reason;
+}
+
 TEST(ClassifyTest, AVerdictOnAnOutlinesMotionIsNoSurerThanTheOutline) {
   // The same clear slide, once from marks and once from the outline in range
   // images: an outline fit can settle in a wrong turn that its residual does
@@ -229,14 +239,9 @@ TEST(ClassifyTest, AVerdictOnAnOutlinesMotionIsNoSurerThanTheOutline) {
   ASSERT_EQ(by_marks.constraint.type, ConstraintType::kFree);
   EXPECT_GT(by_marks.constraint.confidence, 0.95);
   obs.outline_tracked = true;
-  const auto by_outline = ClassifyByModelSelection({obs}, Box(), Options());
-  EXPECT_EQ(by_outline.constraint.type, ConstraintType::kFree);
-  EXPECT_TRUE(by_outline.settled);
-  EXPECT_LE(by_outline.constraint.confidence, Options().outline_confidence);
+  ExpectCappedFree(ClassifyByModelSelection({obs}, Box(), Options()), Options().outline_confidence,
+                   "outline");
   EXPECT_LT(Options().outline_confidence, 0.9);  // never counted as confident
-  ASSERT_TRUE(by_outline.constraint.reason);
-  EXPECT_NE(by_outline.constraint.reason->find("outline"), std::string::npos)
-      << *by_outline.constraint.reason;
 }
 
 TEST(ClassifyTest, AVerdictOnARoundCarrierWhoseTurnWasNotSeenIsAGuess) {
@@ -249,13 +254,8 @@ TEST(ClassifyTest, AVerdictOnARoundCarrierWhoseTurnWasNotSeenIsAGuess) {
   EXPECT_GT(seen.constraint.confidence, 0.95);
   obs.carrier_turn_assumed = true;
   obs.turn_seen = false;
-  const auto assumed = ClassifyByModelSelection({obs}, Box(), Options());
-  EXPECT_EQ(assumed.constraint.type, ConstraintType::kFree);
-  EXPECT_TRUE(assumed.settled);
-  EXPECT_LE(assumed.constraint.confidence, Options().round_fixed_confidence);
-  ASSERT_TRUE(assumed.constraint.reason);
-  EXPECT_NE(assumed.constraint.reason->find("carrier"), std::string::npos)
-      << *assumed.constraint.reason;
+  ExpectCappedFree(ClassifyByModelSelection({obs}, Box(), Options()),
+                   Options().round_fixed_confidence, "carrier");
 }
 
 TEST(ClassifyTest, ATurnWhoseCentreWanderedDuringThePushIsNotAnAxis) {
