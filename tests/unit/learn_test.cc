@@ -244,6 +244,17 @@ TEST(ClassifyTest, AVerdictOnAnOutlinesMotionIsNoSurerThanTheOutline) {
   EXPECT_LT(Options().outline_confidence, 0.9);  // never counted as confident
 }
 
+TEST(ClassifyTest, AConfidenceCapOutsideZeroToOneIsRefusedByName) {
+  std::string why;
+  EXPECT_TRUE(ClassifyOptions{}.IsValid(&why)) << why;
+  for (const double bad : {-0.1, 1.5, std::nan("")}) {
+    ClassifyOptions o;
+    o.outline_confidence = bad;
+    EXPECT_FALSE(o.IsValid(&why)) << bad;
+    EXPECT_NE(why.find("outline_confidence"), std::string::npos) << why;
+  }
+}
+
 TEST(ClassifyTest, AVerdictOnARoundCarrierWhoseTurnWasNotSeenIsAGuess) {
   // The carrier's translation came from its round outline and its turn was
   // taken as none: the child's relative motion is that assumption's.
