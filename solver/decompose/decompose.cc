@@ -17,6 +17,8 @@ constexpr int kOverhangRaggedSlices = 6;   // an overhang's ragged underside: th
 constexpr double kPiecesFill = 0.9;        // pieces of one cross-section fill this much of it
 constexpr int kStrayReachVoxels = 4;       // ragged edge cells of a taller neighbour: this near it
 constexpr double kOverhangShare = 0.03;    // a cross-section this much over nothing overhangs
+constexpr int kRimVoxels = 5;           // what a taller neighbour leaves thinner than this is a rim
+constexpr int kOutlineDepthSlices = 3;  // below the ragged top: a slice with an object's outline
 constexpr double kUnderOverhangShare = 0.9;  // a fragment this much under an overhang is its shadow
 
 double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -101,6 +103,21 @@ bool Overhangs(const std::vector<int>& cells, const SliceMask& near_body) {
   int over_nothing = 0;
   for (int c : cells) over_nothing += !near_body.in[c];
   return over_nothing > kOverhangShare * static_cast<double>(cells.size());
+}
+
+// Whether taking the columns of `column` (a cross-section, with the band of
+// the carving's wider lower slices) from object `ob` would leave of its
+// slice k only a rim: no square kRimVoxels on a side of it beside them.
+bool LeavesOnlyARim(const std::vector<int>& owner, int ob, int k, const SliceMask& column,
+                    const DecomposeOptions& o) {
+  const std::size_t slice = column.in.size();
+  const SliceMask taken = Dilate(column, o.outline_band_voxels);
+  SliceMask not_left{column.nx, column.ny, std::vector<std::uint8_t>(slice, 1)};
+  for (std::size_t c = 0; c < slice; ++c)
+    if (owner[k * slice + c] == ob && !taken.in[c]) not_left.in[c] = 0;
+  // A cell of the rest with the whole square around it in the rest too.
+  const SliceMask thin = Dilate(not_left, kRimVoxels / 2);
+  return std::find(thin.in.begin(), thin.in.end(), 0) == thin.in.end();
 }
 
 // Slice k's body cells, and those within kFlushBandVoxels of them.
@@ -385,7 +402,18 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
                  filled >= kPiecesFill * static_cast<double>(b_cells.size()) &&
                  ShareWithin(b_cells, Dilate(pieces, o.outline_band_voxels)) >= kContinuationShare;
         };
-        if (bridged == 0 && c_in_b >= kContinuationShare && b_in_c >= kContinuationShare) {
+        // The slice right below may be the ragged, shrunken top of what the
+        // cross-section stands on; a few slices lower it shows its outline.
+        auto ref_in_c = [&] {
+          const int k_ref = k - kOutlineDepthSlices;
+          if (k_ref < objects[main].k_split) return 1.0;
+          std::vector<int> ref_cells;
+          for (std::size_t c = 0; c < slice; ++c)
+            if (owner[k_ref * slice + c] == main) ref_cells.push_back(static_cast<int>(c));
+          return ShareWithin(ref_cells, Dilate(c_mask, o.outline_band_voxels));
+        };
+        if (bridged == 0 && c_in_b >= kContinuationShare && b_in_c >= kContinuationShare &&
+            ref_in_c() >= kContinuationShare) {
           assign = main;  // the same outline: the same object
         } else if (bridged == 0 && c_in_b >= kContinuationShare && pieces_continue()) {
           assign = main;  // a piece of the same outline
@@ -438,7 +466,18 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
             const int from = chain.back();
             const int k_from = objects[from].k_base;
             if (!near_body_at.count(k_from)) near_body_at[k_from] = NearBody(vol, k_from);
-            if (Overhangs(cells, near_body_at[k_from])) {
+            // A real object (layers of its own) that a taller neighbour
+            // split from goes on beside it. When the neighbour would leave it
+            // only a rim, the cross-section stands on it instead: no view
+            // saw under its overhang, and that shadow made it look flush
+            // (random-35: a cylinder on a narrower box).
+            const bool leaves_a_rim = from == main &&
+                                      k - objects[from].k_split >= o.min_height_voxels &&
+                                      LeavesOnlyARim(owner, from, k_from, c_mask, o);
+            if (leaves_a_rim) {
+              objects.push_back({main, k, k});
+              DropUnderside(main, c_mask, k, outline_slice(main, k), &owner);
+            } else if (Overhangs(cells, near_body_at[k_from])) {
               // Flush on one side but wider than what stands under it at
               // the bottom: it overhangs, so it stands on what it is flush
               // with (random-5: a box overhanging the cylinder it stands on).

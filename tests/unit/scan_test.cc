@@ -39,6 +39,16 @@ std::optional<hv::testing::ScanScore> ScoreDataScene(const std::string& file) {
   return score;
 }
 
+// Every object found once, on its true carrier, with the true adjacency and
+// free arcs, and centred within 3 mm.
+void ExpectEveryObjectFoundAndPlaced(const hv::testing::ScanScore& score, const std::string& name) {
+  EXPECT_EQ(score.found_objects, score.expected_objects) << name;
+  EXPECT_EQ(score.matched, score.expected_objects) << name;
+  EXPECT_EQ(score.parents_right, score.expected_objects) << name;
+  EXPECT_TRUE(score.adjacency_right && score.free_arcs_right) << name;
+  EXPECT_LT(score.max_centroid_error_m, 0.003) << name;
+}
+
 TEST(ScanTest, EveryReferenceSceneGivesTheRightInitialGraph) {
   const std::filesystem::path dir = std::filesystem::path(HV_SHARED_DIR) / "scenes";
   if (!std::filesystem::exists(dir)) GTEST_SKIP();
@@ -163,12 +173,7 @@ TEST(ScanTest, ATallerBoxBesideARaggedLowTopStandsOnTheFloor) {
        {"random-21-taller-beside-ragged-top.json", "random-27-flush-pairs.json"}) {
     const auto scored = ScoreDataScene(name);
     ASSERT_TRUE(scored);
-    const auto& score = *scored;
-    EXPECT_EQ(score.found_objects, score.expected_objects) << name;
-    EXPECT_EQ(score.matched, score.expected_objects) << name;
-    EXPECT_EQ(score.parents_right, score.expected_objects) << name;
-    EXPECT_TRUE(score.adjacency_right && score.free_arcs_right) << name;
-    EXPECT_LT(score.max_centroid_error_m, 0.003) << name;
+    ExpectEveryObjectFoundAndPlaced(*scored, name);
   }
 }
 
@@ -181,12 +186,7 @@ TEST(ScanTest, ATallerBoxBesideARaggedLowTopStandsOnTheFloor) {
 TEST(ScanTest, AnOverhangAndAGapInACrossSectionStartNoObject) {
   const auto scored = ScoreDataScene("random-10-overhang.json");
   ASSERT_TRUE(scored);
-  const auto& score = *scored;
-  EXPECT_EQ(score.found_objects, score.expected_objects);
-  EXPECT_EQ(score.matched, score.expected_objects);
-  EXPECT_EQ(score.parents_right, score.expected_objects);
-  EXPECT_TRUE(score.adjacency_right && score.free_arcs_right);
-  EXPECT_LT(score.max_centroid_error_m, 0.003);
+  ExpectEveryObjectFoundAndPlaced(*scored, "random-10-overhang.json");
 }
 
 // random-23 (kept as the generator made it): a box with a taller cylinder
@@ -238,6 +238,51 @@ TEST(ScanTest, AChildOverhangingItsCarrierOnOneSideStandsOnIt) {
       EXPECT_LT(reach, 2 * kVoxelM) << name;
     }
   }
+}
+
+// random-39 at 3x (its cylinder and the box on it): a box 45 x 56 mm on a
+// cylinder 62 mm across. The carving rounds the cylinder's top slice, so the
+// box's cross-section matched that shrunken slice to within the band, and the
+// box was taken as the cylinder going on: one object for two. It is compared
+// with the cylinder's outline a few slices down too.
+TEST(ScanTest, AChildNearlyAsWideAsItsCarriersRaggedTopIsAnObjectOfItsOwn) {
+  const char* name = "random-39-box-on-a-cylinder-nearly-as-wide-3x-noise.json";
+  const auto scored = ScoreDataScene(name);
+  ASSERT_TRUE(scored);
+  ExpectEveryObjectFoundAndPlaced(*scored, name);
+}
+
+// random-35 (kept as the generator made it): a cylinder 44 mm across on a box
+// 32 mm wide. No view saw under the cylinder's overhang past its neighbours,
+// so the carving left body there down to the floor, and the cylinder looked
+// flush with the box: a taller neighbour, which took the box's columns and
+// left it a rim 5 mm wide. What a taller neighbour would leave only a rim of
+// a real object, it stands on.
+TEST(ScanTest, AChildWhoseShadowMakesItLookFlushStandsOnItsCarrier) {
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-35-cylinder-on-a-narrower-box.json");
+  devices::EmulatedRig rig(s);
+  const auto out = Scan(rig, s.name);
+  ASSERT_TRUE(out.ok()) << out.error;
+  const auto score = hv::testing::ScoreScan(s, rig.TruthForEvaluation(), *out.value);
+  std::printf("%s\n", score.Line(s.name).c_str());
+  EXPECT_EQ(score.found_objects, score.expected_objects);
+  EXPECT_EQ(score.matched, score.expected_objects);
+  EXPECT_EQ(score.parents_right, score.expected_objects);
+  EXPECT_TRUE(score.adjacency_right && score.free_arcs_right);
+  // The cylinder's node holds the cylinder only, not the box's columns under
+  // it. (The scene's largest centroid error, 6 mm, is another pair's: a low
+  // box flush with a taller one keeps some of its edge.)
+  const scene::SceneObject& cylinder = s.objects[3];
+  ASSERT_EQ(cylinder.shape.type, scene::Shape::Type::kCylinder);
+  const Eigen::Vector3d truth(cylinder.pose.x, cylinder.pose.y,
+                              s.objects[2].shape.box_size.z() + 0.5 * cylinder.shape.Height());
+  double nearest = 1.0;
+  for (const auto& node : out.value->model.nodes)
+    if (node.kind == model::NodeKind::kObject)
+      nearest = std::min(nearest, (node.centroid - truth).norm());
+  std::printf("the cylinder's node is centred %.1f mm from the cylinder\n", nearest * 1e3);
+  EXPECT_LT(nearest, 0.003);
 }
 
 TEST(ScanTest, AllInvalidRangeImagesFailWithAReason) {
