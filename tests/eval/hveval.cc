@@ -73,7 +73,7 @@ struct ExploreTally {
   int scenes = 0, failed = 0, scenes_all_right = 0, arcs = 0, right = 0, pushes = 0,
       confident_wrong = 0, unknown = 0, failed_pushes = 0;
   int scan_right_scenes = 0, scan_right_arcs = 0, scan_right_arcs_right = 0;
-  int class_total[6] = {}, class_right[6] = {};
+  int class_total[6] = {}, class_right[6] = {}, class_pushes[6] = {};
   double rail_err_sum = 0, rail_err_max = 0, axis_err_sum = 0, axis_err_max = 0;
   int rail_n = 0, axis_n = 0;
   std::vector<double> friction_ratio;
@@ -148,6 +148,7 @@ void RunExplore(hv::scene::Scene s, double noise, hv::jobs::Estimator est, Explo
     const int c = static_cast<int>(a.truth);
     ++t->class_total[c];
     t->class_right[c] += a.Right(kRailTolRad, kAxisTolM);
+    t->class_pushes[c] += a.pushes;
     t->unknown += a.found == hv::ConstraintType::kUnknown;
     if (a.rail_direction_error_rad) {
       t->rail_err_sum += *a.rail_direction_error_rad;
@@ -195,6 +196,12 @@ void ExploreSummary(const std::string& name, const ExploreTally& t) {
       n, t.scan_right_scenes, n, t.scan_right_arcs_right, t.scan_right_arcs, n,
       t.scan_right_arcs ? 100.0 * t.scan_right_arcs_right / t.scan_right_arcs : 0.0);
   std::printf("%s_pushes_per_object=%.2f\n", n, t.arcs ? double(t.pushes) / t.arcs : 0.0);
+  // By the true class: where the pushes go (pushes on a node that matched no
+  // true object count in the total only).
+  for (int c = 1; c < 6; ++c)
+    if (t.class_total[c])
+      std::printf("%s_%s_pushes_per_object=%.2f\n", n, kClasses[c],
+                  double(t.class_pushes[c]) / t.class_total[c]);
   // Not in pushes_per_object: attempts the manipulator could not make.
   std::printf("%s_failed_pushes=%d\n", n, t.failed_pushes);
   if (t.rail_n)
