@@ -75,6 +75,9 @@ class EmulatedCamera final : public Camera {
   // out of this header).
   struct StaticLayer;
   std::shared_ptr<StaticLayer> static_;
+  // Sensor noise, drawn once for two frames' worth of pixels: each frame adds
+  // the window of it that starts at an offset of its own (see Render).
+  std::vector<float> noise_table_;
 };
 
 }  // namespace hv::devices
