@@ -244,6 +244,26 @@ Polygon2 ClipToHalfPlane(const Polygon2& poly, const Eigen::Vector2d& n, double 
 
 double ConvexDistance(const Polygon2& a, const Polygon2& b, Eigen::Vector2d* on_a,
                       Eigen::Vector2d* on_b) {
+  // A point and a polygon: the distance to its nearest edge, or 0 inside it.
+  // The push planner asks this for every 2 mm of every finger path against
+  // every footprint; the general case below costs (n + m)^2, this n.
+  if ((a.size() == 1) != (b.size() == 1) && !a.empty() && !b.empty()) {
+    const bool a_is_point = a.size() == 1;
+    const Polygon2& poly = a_is_point ? b : a;
+    const Eigen::Vector2d& p = a_is_point ? a[0] : b[0];
+    Eigen::Vector2d q = p;
+    double best = 0;
+    if (poly.size() < 3 || !PolygonContains(poly, p)) {
+      best = INFINITY;
+      for (std::size_t i = 0; i < poly.size(); ++i) {
+        const Eigen::Vector2d c = ClosestOnSegment(p, poly[i], poly[(i + 1) % poly.size()]);
+        if ((c - p).norm() < best) best = (c - p).norm(), q = c;
+      }
+    }
+    if (on_a) *on_a = a_is_point ? p : q;
+    if (on_b) *on_b = a_is_point ? q : p;
+    return best;
+  }
   // Separating axes over both polygons' edge normals: overlap when none separates.
   double gap = -std::numeric_limits<double>::infinity();
   for (const Polygon2* p : {&a, &b}) {

@@ -342,6 +342,35 @@ model::Model OneBox(double sx, double sy, const Eigen::Vector2d& c = {0, 0}) {
   return m;
 }
 
+// The planner asks how far a point is from a footprint for every 2 mm of
+// every finger path; that case has a path of its own. It must agree with
+// the general polygon case (the point as a polygon of two equal vertices)
+// inside, on and outside random convex footprints, either way round.
+TEST(PlannerTest, APointsDistanceToAFootprintAgreesWithThePolygonCase) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-0.06, 0.06);
+  int inside = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Polygon2 cloud;
+    for (int i = 0; i < 12; ++i) cloud.push_back({u(rng), 0.6 * u(rng)});
+    const Polygon2 hull = decompose::ConvexHull(cloud);
+    const Eigen::Vector2d p(1.5 * u(rng), 1.5 * u(rng));
+    Eigen::Vector2d on_hull, on_point, general_on_hull;
+    const double fast = decompose::ConvexDistance(hull, Polygon2{p}, &on_hull, &on_point);
+    const double general = decompose::ConvexDistance(hull, Polygon2{p, p}, &general_on_hull);
+    EXPECT_NEAR(fast, general, 1e-12) << "trial " << trial;
+    EXPECT_NEAR(decompose::ConvexDistance(Polygon2{p}, hull), fast, 1e-12) << "trial " << trial;
+    EXPECT_EQ(on_point, p);
+    EXPECT_NEAR((on_hull - p).norm(), fast, 1e-12) << "trial " << trial;
+    if (fast > 0) {
+      EXPECT_NEAR((on_hull - general_on_hull).norm(), 0.0, 1e-12) << "trial " << trial;
+    }
+    inside += fast == 0;
+  }
+  EXPECT_GT(inside, 20);  // the points fell inside as well as outside
+  EXPECT_LT(inside, 280);
+}
+
 TEST(PlannerTest, TheFirstPushHasTheLargestMomentAndStartsOutside) {
   const model::Model m = OneBox(0.12, 0.06);
   const auto p = PlanPush(m, "o1", {});
