@@ -105,14 +105,12 @@ bool Overhangs(const std::vector<int>& cells, const SliceMask& near_body) {
   return over_nothing > kOverhangShare * static_cast<double>(cells.size());
 }
 
-// Whether taking the columns of `column` (a cross-section, with the band of
-// the carving's wider lower slices) from object `ob` would leave of its
+// Whether taking the columns of `taken` (a cross-section grown by the band
+// of the carving's wider lower slices) from object `ob` would leave of its
 // slice k only a rim: no square kRimVoxels on a side of it beside them.
-bool LeavesOnlyARim(const std::vector<int>& owner, int ob, int k, const SliceMask& column,
-                    const DecomposeOptions& o) {
-  const std::size_t slice = column.in.size();
-  const SliceMask taken = Dilate(column, o.outline_band_voxels);
-  SliceMask not_left{column.nx, column.ny, std::vector<std::uint8_t>(slice, 1)};
+bool LeavesOnlyARim(const std::vector<int>& owner, int ob, int k, const SliceMask& taken) {
+  const std::size_t slice = taken.in.size();
+  SliceMask not_left{taken.nx, taken.ny, std::vector<std::uint8_t>(slice, 1)};
   for (std::size_t c = 0; c < slice; ++c)
     if (owner[k * slice + c] == ob && !taken.in[c]) not_left.in[c] = 0;
   // A cell of the rest with the whole square around it in the rest too.
@@ -257,7 +255,8 @@ double ConvexDistance(const Polygon2& a, const Polygon2& b, Eigen::Vector2d* on_
       best = INFINITY;
       for (std::size_t i = 0; i < poly.size(); ++i) {
         const Eigen::Vector2d c = ClosestOnSegment(p, poly[i], poly[(i + 1) % poly.size()]);
-        if ((c - p).norm() < best) best = (c - p).norm(), q = c;
+        const double d = (c - p).norm();
+        if (d < best) best = d, q = c;
       }
     }
     if (on_a) *on_a = a_is_point ? p : q;
@@ -411,7 +410,9 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
         for (int c : b_cells) b_mask.in[c] = 1;
         for (int c : cells) c_mask.in[c] = 1;
         const double c_in_b = ShareWithin(cells, Dilate(b_mask, o.outline_band_voxels));
-        const double b_in_c = ShareWithin(b_cells, Dilate(c_mask, o.outline_band_voxels));
+        // The cross-section within the band, made once for every comparison.
+        const SliceMask c_band = Dilate(c_mask, o.outline_band_voxels);
+        const double b_in_c = ShareWithin(b_cells, c_band);
         // With other pieces on the same object: they and this one together
         // against the outline below. They must also fill nearly as much as
         // below: a carrier's ragged top layer beside what stands on it does not.
@@ -430,7 +431,7 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
           std::vector<int> ref_cells;
           for (std::size_t c = 0; c < slice; ++c)
             if (owner[k_ref * slice + c] == main) ref_cells.push_back(static_cast<int>(c));
-          return ShareWithin(ref_cells, Dilate(c_mask, o.outline_band_voxels));
+          return ShareWithin(ref_cells, c_band);
         };
         if (bridged == 0 && c_in_b >= kContinuationShare && b_in_c >= kContinuationShare &&
             ref_in_c() >= kContinuationShare) {
@@ -493,7 +494,7 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
             // (random-35: a cylinder on a narrower box).
             const bool leaves_a_rim = from == main &&
                                       k - objects[from].k_split >= o.min_height_voxels &&
-                                      LeavesOnlyARim(owner, from, k_from, c_mask, o);
+                                      LeavesOnlyARim(owner, from, k_from, c_band);
             if (leaves_a_rim) {
               objects.push_back({main, k, k});
               DropUnderside(main, c_mask, k, outline_slice(main, k), &owner);
