@@ -86,10 +86,13 @@ std::vector<DetectedMark> DetectMarksIn(const CameraFrame& f, double depth_m,
   std::vector<DetectedMark> out;
   if (!Usable(f, depth_m, o)) return out;
   const int w = f.intrinsics.width, h = f.intrinsics.height;
-  // Each region grows by the background window so a mark at its edge is judged
-  // against the same surroundings as in the whole frame.
+  // Each region grows so that a mark centred in it is judged against the same
+  // surroundings as in the whole frame: its blob and centroid rim reach r + 2
+  // pixels from its centre, and each of those pixels' median window 3r more
+  // (medianBlur replicates a view's border rather than read past it). The
+  // median is three quarters of the tracker's time, so no wider.
   const double radius_px = 0.5 * o.mark_diameter_m * f.intrinsics.fx / depth_m;
-  const int pad = static_cast<int>(std::ceil(6 * radius_px)) + 4;
+  const int pad = static_cast<int>(std::ceil(4 * radius_px)) + 4;
   for (auto& r : rs) {
     r = {std::max(0, r.x0 - pad), std::max(0, r.y0 - pad), std::min(w, r.x1 + pad),
          std::min(h, r.y1 + pad)};

@@ -114,7 +114,9 @@ void Reacquire(const CameraFrame& frame, const std::vector<observe::DetectedMark
   }
 }
 
-// Pixel rectangles `reach` metres around every predicted mark.
+// Pixel rectangles `reach` metres around every predicted mark. A mark is
+// matched only within the gate of its prediction, so a reach of one gate
+// finds every mark that can match (DetectMarksIn adds the surroundings).
 std::vector<observe::PixelRect> RegionsAround(const CameraFrame& frame,
                                               const std::vector<Body>& bodies,
                                               const std::vector<motion::Points2>& predicted,
@@ -170,8 +172,8 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
   for (std::size_t b = 0; b < bodies.size(); ++b) known[b] = bodies[b].marks;
   std::vector<std::vector<std::optional<Eigen::Vector2d>>> seen;
   Match(frames[0],
-        observe::DetectMarksIn(
-            frames[0], depth, RegionsAround(frames[0], bodies, known, 2 * o.first_gate_m), o.marks),
+        observe::DetectMarksIn(frames[0], depth,
+                               RegionsAround(frames[0], bodies, known, o.first_gate_m), o.marks),
         bodies, known, o.first_gate_m, &seen);
   std::vector<model::Motion2> current(bodies.size()), previous(bodies.size());
   // Each mark on its own too: where it was last seen and how it moved then.
@@ -205,8 +207,8 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
       for (std::size_t i = 0; i < mark_at[b].size(); ++i)
         own[b].push_back(mark_at[b][i] ? Eigen::Vector2d(*mark_at[b][i] + mark_step[b][i])
                                        : predicted[b][i]);
-    auto near = RegionsAround(frames[f], bodies, predicted, 2 * o.gate_m);
-    for (const auto& r2 : RegionsAround(frames[f], bodies, own, 2 * o.gate_m)) near.push_back(r2);
+    auto near = RegionsAround(frames[f], bodies, predicted, o.gate_m);
+    for (const auto& r2 : RegionsAround(frames[f], bodies, own, o.gate_m)) near.push_back(r2);
     const auto found = observe::DetectMarksIn(frames[f], depth, near, o.marks);
     std::vector<bool> used = Match(frames[f], found, bodies, predicted, o.gate_m, &seen);
     // Marks the body's motion lost: by their own prediction.

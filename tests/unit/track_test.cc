@@ -1,0 +1,220 @@
+// Mark detection and tracking on frames from the emulated camera: marks are
+// found to a fraction of a pixel, searching only predicted regions finds what
+// the whole frame finds, and a pushed block is followed through frames where
+// the finger hides one of its marks and where a mark is gone for good.
+#include "solver/track/mark_tracker.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "devices/camera/camera.h"
+#include "solver/motion/rigid_fit.h"
+
+namespace hv::track {
+namespace {
+
+constexpr double kNoisyCentroidTolPx = 0.3;  // 2 DN noise, 0.7 px blur on a ~8 px mark
+constexpr double kMarkTolM = 0.3e-3;         // the same on the top, about 0.6 mm per px
+constexpr double kGateM = 0.004;             // TrackOptions' default gate
+
+scene::Scene Blocks(std::uint64_t seed, int count) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  scene::Scene s;
+  s.name = "blocks";
+  for (int i = 0; i < count; ++i) {
+    scene::SceneObject o;
+    o.id = "block" + std::to_string(i);
+    o.shape = scene::Shape::Box(0.05 + 0.01 * u(rng), 0.04 + 0.01 * u(rng), 0.03 + 0.01 * u(rng));
+    // A row along x, 80 mm apart, each shifted and turned at random.
+    o.pose = {-0.12 + 0.08 * i + 0.005 * u(rng), 0.1 * u(rng), M_PI * u(rng)};
+    o.mass = 0.2;
+    s.objects.push_back(o);
+  }
+  s.seed = static_cast<std::int64_t>(seed);
+  return s;
+}
+
+Eigen::Vector3d MarkInWorld(const world::Solid& s, std::size_t k) {
+  return s.world_T_body * Eigen::Vector3d(s.top_marks[k].x(), s.top_marks[k].y(), s.shape.Height());
+}
+
+Body BodyOf(const world::Solid& s) {
+  Body b{s.id, s.world_T_body.translation().z() + s.shape.Height(), {}};
+  for (std::size_t k = 0; k < s.top_marks.size(); ++k)
+    b.marks.push_back(MarkInWorld(s, k).head<2>());
+  return b;
+}
+
+double Depth(const CameraFrame& f, const world::Solid& s) {
+  return f.world_T_camera.translation().z() - (s.world_T_body.translation().z() + s.shape.Height());
+}
+
+TEST(MarkDetectionTest, EveryMarkIsFoundToAFractionOfAPixel) {
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const scene::Scene s = Blocks(seed, 4);
+    const world::Snapshot w = world::SnapshotAtRest(s);
+    devices::EmulatedCamera camera([&] { return w; }, s.devices.camera, s.Seed());
+    const CameraFrame f = *camera.Capture().value;
+    const auto found = observe::DetectMarks(f, Depth(f, w.solids[0]));
+    std::size_t marks = 0;
+    for (const world::Solid& solid : w.solids) {
+      for (std::size_t k = 0; k < solid.top_marks.size(); ++k, ++marks) {
+        const Eigen::Vector3d truth = MarkInWorld(solid, k);
+        const Eigen::Vector2d px = f.Project(truth);
+        double nearest = 1e9;
+        Eigen::Vector2d at = Eigen::Vector2d::Zero();
+        for (const auto& m : found) {
+          if ((m.pixel - px).norm() < nearest) nearest = (m.pixel - px).norm(), at = m.pixel;
+        }
+        EXPECT_LT(nearest, kNoisyCentroidTolPx) << solid.id << " mark " << k << ", seed " << seed;
+        const Eigen::Vector3d on_top = observe::PixelOnPlane(f, at, truth.z());
+        EXPECT_LT((on_top - truth).head<2>().norm(), kMarkTolM) << solid.id << " mark " << k;
+      }
+    }
+    EXPECT_EQ(found.size(), marks) << "nothing but the marks is taken for a mark, seed " << seed;
+  }
+}
+
+// The tracker searches only around predicted marks; that must lose nothing:
+// every mark centred within a region is found exactly as in the whole frame.
+TEST(MarkDetectionTest, SearchingAroundPredictionsFindsWhatTheWholeFrameFinds) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> off(-kGateM, kGateM);
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const scene::Scene s = Blocks(seed, 4);
+    const world::Snapshot w = world::SnapshotAtRest(s);
+    devices::EmulatedCamera camera([&] { return w; }, s.devices.camera, s.Seed());
+    const CameraFrame f = *camera.Capture().value;
+    const double depth = Depth(f, w.solids[0]);
+    const auto whole = observe::DetectMarks(f, depth);
+    // Regions one gate around predictions up to a gate off the truth, as the
+    // tracker builds them; only some blocks are searched.
+    std::vector<observe::PixelRect> regions;
+    for (std::size_t i = 0; i < w.solids.size(); i += 2) {
+      const world::Solid& solid = w.solids[i];
+      for (std::size_t k = 0; k < solid.top_marks.size(); ++k) {
+        const Eigen::Vector3d p = MarkInWorld(solid, k) + Eigen::Vector3d(off(rng), off(rng), 0);
+        const Eigen::Vector2d lo = f.Project(p - Eigen::Vector3d(kGateM, kGateM, 0));
+        const Eigen::Vector2d hi = f.Project(p + Eigen::Vector3d(kGateM, kGateM, 0));
+        regions.push_back({static_cast<int>(std::floor(std::min(lo.x(), hi.x()))),
+                           static_cast<int>(std::floor(std::min(lo.y(), hi.y()))),
+                           static_cast<int>(std::ceil(std::max(lo.x(), hi.x()))),
+                           static_cast<int>(std::ceil(std::max(lo.y(), hi.y())))});
+      }
+    }
+    const auto part = observe::DetectMarksIn(f, depth, regions);
+    int inside = 0;
+    for (const auto& m : whole) {
+      bool in_a_region = false;
+      for (const auto& r : regions)
+        in_a_region = in_a_region || (m.pixel.x() >= r.x0 && m.pixel.x() < r.x1 &&
+                                      m.pixel.y() >= r.y0 && m.pixel.y() < r.y1);
+      if (!in_a_region) continue;
+      ++inside;
+      double nearest = 1e9;
+      for (const auto& q : part) nearest = std::min(nearest, (q.pixel - m.pixel).norm());
+      EXPECT_LT(nearest, 1e-9) << "seed " << seed << ", mark at " << m.pixel.transpose();
+    }
+    EXPECT_GE(inside, 8) << "two blocks' marks lie in the regions, seed " << seed;
+  }
+}
+
+// A block slid 30 mm while turning 12 degrees, filmed every 2 mm; the finger
+// covers one of its marks for a stretch of frames, and with the occlusion
+// fault on a mark may be gone from every frame.
+struct PushedBlock {
+  world::Snapshot start;
+  std::vector<CameraFrame> frames;
+  model::Motion2 truth;  // of the block, world frame, first frame to last
+};
+
+PushedBlock FilmPush(double occluded_fraction) {
+  const scene::Scene s = Blocks(3, 1);
+  PushedBlock out;
+  out.start = world::SnapshotAtRest(s);
+  world::Snapshot now = out.start;
+  std::optional<Eigen::Vector3d> finger;
+  devices::EmulatedCamera camera([&] { return now; }, s.devices.camera, s.Seed());
+  camera.set_finger([&] { return finger; });
+  camera.set_faults({occluded_fraction, false});
+  const world::Solid& block = out.start.solids[0];
+  const Eigen::Vector3d c = block.world_T_body.translation();
+  const Eigen::Vector3d hidden = MarkInWorld(block, 0);
+  constexpr int kSteps = 15;
+  out.truth = model::Motion2{};
+  out.truth.theta = 12.0 * M_PI / 180;
+  const Eigen::Vector2d slide(0.03, 0.0);
+  for (int i = 0; i <= kSteps; ++i) {
+    const double a = static_cast<double>(i) / kSteps;
+    // A turn about the block's centre, then the slide.
+    Eigen::Isometry3d move = Eigen::Isometry3d::Identity();
+    move.translate(c + Eigen::Vector3d(a * slide.x(), a * slide.y(), 0));
+    move.rotate(Eigen::AngleAxisd(a * out.truth.theta, Eigen::Vector3d::UnitZ()));
+    move.translate(-c);
+    now.solids[0].world_T_body = move * block.world_T_body;
+    // The finger hovers over mark 0 in the middle third of the push.
+    finger = (i > kSteps / 3 && i < 2 * kSteps / 3)
+                 ? std::optional<Eigen::Vector3d>(move * hidden + Eigen::Vector3d(0, 0, 0.01))
+                 : std::nullopt;
+    out.frames.push_back(camera.Render(now, finger, 0.2 * i));
+  }
+  // The whole move as a world motion: p -> R (p - c) + c + slide.
+  const Eigen::Rotation2Dd r(out.truth.theta);
+  const Eigen::Vector2d t = c.head<2>() + slide - (r * c.head<2>());
+  out.truth.t = t;
+  return out;
+}
+
+void ExpectMotionNear(const model::Motion2& got, const model::Motion2& want) {
+  EXPECT_NEAR(got.theta, want.theta, 0.3 * M_PI / 180);
+  EXPECT_LT((got.t - want.t).norm(), 0.5e-3);
+}
+
+TEST(MarkTrackTest, APushedBlockIsFollowedThroughTheFingersShadow) {
+  const PushedBlock push = FilmPush(0.0);
+  const Body body = BodyOf(push.start.solids[0]);
+  ASSERT_EQ(body.marks.size(), 4u);
+  // The finger does hide mark 0 mid-push.
+  const CameraFrame& mid = push.frames[push.frames.size() / 2];
+  EXPECT_EQ(observe::DetectMarks(mid, Depth(mid, push.start.solids[0])).size(), 3u);
+  const TrackResult r = TrackMarks(push.frames, {body});
+  ASSERT_EQ(r.bodies.size(), 1u);
+  const BodyTrack& t = r.bodies[0];
+  ASSERT_EQ(t.path.size(), push.frames.size());
+  EXPECT_EQ(t.frames_coasted, 0) << "three marks stay in view under the finger";
+  for (std::size_t k = 0; k < body.marks.size(); ++k) {
+    ASSERT_TRUE(t.first[k] && t.last[k]) << "mark " << k << " found again after the finger left";
+    EXPECT_LT((*t.last[k] - motion::Apply(push.truth, body.marks[k])).norm(), kMarkTolM)
+        << "mark " << k;
+  }
+  ExpectMotionNear(t.path.back(), push.truth);
+  motion::Points2 before, after;
+  t.Pairs(&before, &after);
+  const auto fit = motion::FitClosedForm(before, after);
+  ASSERT_TRUE(fit.ok()) << fit.error;
+  ExpectMotionNear(fit.value->motion, push.truth);
+}
+
+TEST(MarkTrackTest, AMarkLostForGoodIsAbsentAndTheRestCarryTheMotion) {
+  const PushedBlock push = FilmPush(0.3);  // seed 3: hides one of the block's four marks
+  const Body body = BodyOf(push.start.solids[0]);
+  const TrackResult r = TrackMarks(push.frames, {body});
+  const BodyTrack& t = r.bodies[0];
+  int lost = 0;
+  for (std::size_t k = 0; k < body.marks.size(); ++k) {
+    if (!t.last[k]) {
+      ++lost;
+      EXPECT_FALSE(t.first[k]) << "a mark never seen is not made up later";
+      continue;
+    }
+    EXPECT_LT((*t.last[k] - motion::Apply(push.truth, body.marks[k])).norm(), kMarkTolM);
+  }
+  EXPECT_GE(lost, 1) << "the fault hid a mark (else this test checks nothing new)";
+  ExpectMotionNear(t.path.back(), push.truth);
+}
+
+}  // namespace
+}  // namespace hv::track
