@@ -44,6 +44,10 @@ bool Occluded(std::int64_t seed, std::size_t solid, std::size_t mark, double fra
   return std::uniform_real_distribution<double>(0, 1)(rng) < fraction;
 }
 
+// How far a Gaussian blur of `sigma` pixels reaches: half of the kernel
+// OpenCV sizes for a float image when given only sigma.
+int BlurReachPx(double sigma) { return (cvRound(sigma * 4 * 2 + 1) | 1) / 2; }
+
 }  // namespace
 
 Eigen::Isometry3d EmulatedCamera::DefaultPose() { return LookAt({0, 0, 1.0}, {0, 0, 0}); }
@@ -67,8 +71,9 @@ DeviceResult<CameraFrame> EmulatedCamera::Capture(double t_s) {
 
 struct EmulatedCamera::StaticLayer {
   Eigen::Vector2d floor_size;
-  cv::Mat fine;    // background and table, supersampled
-  cv::Mat coarse;  // the same averaged down
+  cv::Mat fine;     // background and table, supersampled
+  cv::Mat coarse;   // the same averaged down
+  cv::Mat blurred;  // the same blurred, CV_32F (made on the first frame)
 };
 
 CameraFrame EmulatedCamera::Render(const world::Snapshot& world,
@@ -197,17 +202,25 @@ CameraFrame EmulatedCamera::Render(const world::Snapshot& world,
     down.copyTo(coarse(r));
   }
 
-  cv::Mat f;
-  coarse.convertTo(f, CV_32F);
-  cv::Mat img;
-  if (settings_.blur_px > 0) cv::GaussianBlur(f, f, cv::Size(0, 0), settings_.blur_px);
+  // Blur and noise. The blurred table is kept; only the regions drawn this
+  // frame, grown by the blur kernel's reach, are blurred again (from a patch
+  // grown by twice the reach, so that every pixel kept saw the neighbours it
+  // has in the whole frame: the same values as blurring the whole frame).
+  const int w_h = w * h;
+  if (static_->blurred.empty()) {
+    static_->coarse.convertTo(static_->blurred, CV_32F);
+    if (settings_.blur_px > 0)
+      cv::GaussianBlur(static_->blurred, static_->blurred, cv::Size(0, 0), settings_.blur_px);
+  }
+  const int reach = settings_.blur_px > 0 ? BlurReachPx(settings_.blur_px) : 0;
+  const float* noise = nullptr;
   if (settings_.noise_dn > 0) {
     // Drawing a normal deviate for every pixel of every frame was 70% of the
     // camera's time (12 ms of a 1280 x 960 frame). The deviates are drawn
     // once, for two frames; each frame takes the run of w x h of them that
     // starts at its own random offset, so a pixel's noise differs from frame
     // to frame and from its neighbours', as a sensor's does.
-    const std::size_t n = static_cast<std::size_t>(w) * h;
+    const std::size_t n = static_cast<std::size_t>(w_h);
     if (noise_table_.size() != 2 * n) {
       cv::Mat table(1, static_cast<int>(2 * n), CV_32F);
       cv::theRNG().state = static_cast<std::uint64_t>(seed_) * 0x9e3779b97f4a7c15ULL + 1;
@@ -215,11 +228,40 @@ CameraFrame EmulatedCamera::Render(const world::Snapshot& world,
       noise_table_.assign(table.ptr<float>(), table.ptr<float>() + 2 * n);
     }
     cv::RNG pick(static_cast<std::uint64_t>(seed_) * 0xbf58476d1ce4e5b9ULL + frame + 1);
-    const std::size_t offset = static_cast<std::size_t>(pick.uniform(0, static_cast<int>(n)));
-    f += cv::Mat(h, w, CV_32F, noise_table_.data() + offset);
+    noise = noise_table_.data() + static_cast<std::size_t>(pick.uniform(0, w_h));
   }
-  f.convertTo(img, CV_8U);  // saturates to [0, 255]
-  out.grey.assign(img.data, img.data + static_cast<std::size_t>(w) * h);
+  out.grey.resize(static_cast<std::size_t>(w_h));
+  const cv::Mat grey(h, w, CV_8UC1, out.grey.data());
+  const cv::Mat noise_img = noise ? cv::Mat(h, w, CV_32F, const_cast<float*>(noise)) : cv::Mat();
+  // Grey plus noise, rounded and saturated to 8 bits, for the pixels of `r`.
+  auto put = [&](const cv::Mat& blurred, const cv::Rect& r) {
+    cv::Mat dst = grey(r);
+    if (noise) {
+      cv::Mat sum;
+      cv::add(blurred, noise_img(r), sum);
+      sum.convertTo(dst, CV_8U);
+    } else {
+      blurred.convertTo(dst, CV_8U);
+    }
+  };
+  put(static_->blurred, cv::Rect(0, 0, w, h));
+  const cv::Rect frame_rect(0, 0, w, h);
+  for (const cv::Rect& r : boxes) {
+    if (r.area() <= 0) continue;
+    const cv::Rect kept =
+        cv::Rect(r.x - reach, r.y - reach, r.width + 2 * reach, r.height + 2 * reach) & frame_rect;
+    const cv::Rect patch =
+        cv::Rect(kept.x - reach, kept.y - reach, kept.width + 2 * reach, kept.height + 2 * reach) &
+        frame_rect;
+    cv::Mat f;
+    coarse(patch).convertTo(f, CV_32F);
+    // Isolated: at the frame's edge the patch reflects as the whole frame does;
+    // elsewhere its border lies beyond `kept` and is dropped.
+    if (reach > 0)
+      cv::GaussianBlur(f, f, cv::Size(0, 0), settings_.blur_px, 0,
+                       cv::BORDER_REFLECT_101 | cv::BORDER_ISOLATED);
+    put(f(cv::Rect(kept.x - patch.x, kept.y - patch.y, kept.width, kept.height)), kept);
+  }
   return out;
 }
 
