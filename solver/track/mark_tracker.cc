@@ -275,15 +275,30 @@ std::optional<double> MarkNoiseFromStillFrames(const CameraFrame& a, const Camer
                                                const std::vector<Body>& bodies,
                                                const TrackOptions& o) {
   const TrackResult r = TrackMarks({a, b}, bodies, o);
-  double sum = 0;
-  int n = 0;
+  std::vector<double> moved;  // each mark's displacement between the frames
   for (const auto& t : r.bodies) {
     motion::Points2 p, q;
     t.Pairs(&p, &q);
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      sum += (q[i] - p[i]).squaredNorm();
-      ++n;
-    }
+    for (std::size_t i = 0; i < p.size(); ++i) moved.push_back((q[i] - p[i]).norm());
+  }
+  if (moved.size() < 3) return std::nullopt;
+  // A displacement is the difference of two noisy positions: per component
+  // variance 2 sigma^2, so its length is Rayleigh with scale sqrt(2) sigma,
+  // whose median is sqrt(2 ln 2) times that. The median gives a first sigma
+  // that a few wrong pairs cannot move (random-20: one mark matched to a
+  // neighbour's 1 to 2.5 mm off made the mean 20 times the noise); the mean
+  // square over the pairs within 4 Rayleigh scales (all but 3e-4 of true
+  // ones) then gives the efficient estimate.
+  std::vector<double> sorted = moved;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double first = sorted[sorted.size() / 2] / (std::sqrt(2 * std::log(2.0)) * std::sqrt(2.0));
+  const double keep = 4 * std::sqrt(2.0) * first;
+  double sum = 0;
+  int n = 0;
+  for (double d : moved) {
+    if (d > keep) continue;
+    sum += d * d;
+    ++n;
   }
   if (n < 3) return std::nullopt;
   return std::sqrt(sum / n / 4.0);  // each of 2 components differs by 2 sigma^2

@@ -57,7 +57,9 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
                        const TrackOptions& options = {});
 
 /// Noise of one mark position component, from two frames of a still scene:
-/// sqrt(mean squared displacement / 4) over the marks matched in both; nullopt
+/// sqrt(mean squared displacement / 4) over the marks matched in both, less
+/// those farther than a few sigma from where they were (a wrong match, a body
+/// still settling), sigma first taken from the median displacement; nullopt
 /// when fewer than three marks matched.
 std::optional<double> MarkNoiseFromStillFrames(const CameraFrame& a, const CameraFrame& b,
                                                const std::vector<Body>& bodies,

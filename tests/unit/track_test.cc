@@ -216,5 +216,29 @@ TEST(MarkTrackTest, AMarkLostForGoodIsAbsentAndTheRestCarryTheMotion) {
   ExpectMotionNear(t.path.back(), push.truth);
 }
 
+// The mark noise is measured on two frames of a still scene before the first
+// push. A body that moved between them (or a mark matched to a neighbour's)
+// is not noise: it must not inflate the estimate that every threshold uses.
+TEST(MarkNoiseTest, ABodyThatMovedBetweenTheStillFramesIsNotNoise) {
+  const scene::Scene s = Blocks(2, 4);
+  const world::Snapshot still = world::SnapshotAtRest(s);
+  world::Snapshot now = still;
+  devices::EmulatedCamera camera([&] { return now; }, s.devices.camera, s.Seed());
+  std::vector<Body> bodies;
+  for (const auto& solid : still.solids) bodies.push_back(BodyOf(solid));
+  const CameraFrame a = camera.Render(still, std::nullopt, 0),
+                    b = camera.Render(still, std::nullopt, 0);
+  now.solids[0].world_T_body.pretranslate(Eigen::Vector3d(0.002, 0.001, 0));
+  const CameraFrame moved = camera.Render(now, std::nullopt, 0);
+  const auto quiet = MarkNoiseFromStillFrames(a, b, bodies);
+  const auto nudged = MarkNoiseFromStillFrames(a, moved, bodies);
+  ASSERT_TRUE(quiet && nudged);
+  // 2 DN of noise on a mark of ~8 px at ~0.6 mm per px: a few micrometres.
+  EXPECT_GT(*quiet, 1e-6);
+  EXPECT_LT(*quiet, 20e-6);
+  // A quarter of the marks 2.2 mm off would make the plain mean 0.55 mm.
+  EXPECT_LT(*nudged, 1.5 * *quiet) << "quiet " << *quiet << " m";
+}
+
 }  // namespace
 }  // namespace hv::track
