@@ -1,6 +1,8 @@
 #include "solver/scan/initial_model.h"
 
 #include <algorithm>
+#include <cmath>
+#include <optional>
 
 #include "solver/core/format_error.h"
 #include "solver/model/model_json.h"
@@ -9,6 +11,9 @@ namespace hv::scan {
 namespace {
 
 std::string ObjectId(std::size_t i) { return "o" + std::to_string(i + 1); }
+
+// The top view's returns within a mark's radius of it tell its surface.
+constexpr double kMarkRadiusForHeightM = 0.0025;
 
 // The distance from p to a convex polygon, 0 inside.
 double DistanceOutside(const Polygon2& poly, const Eigen::Vector2d& p) {
@@ -50,6 +55,29 @@ std::vector<double> RefinedTopHeights(const RangeImage& top_view,
   return out;
 }
 
+// The median height of the top view's returns within `radius` (world x, y)
+// of `p`, looked for around where `p` projects; nullopt when there are none.
+std::optional<double> RangeHeightNear(const RangeImage& view, const Eigen::Vector3d& p,
+                                      double radius) {
+  const Eigen::Vector3d s = view.world_T_sensor.inverse() * p;
+  if (!(s.z() > 0)) return std::nullopt;
+  const PinholeIntrinsics& k = view.intrinsics;
+  const int u0 = static_cast<int>(std::floor(k.fx * s.x() / s.z() + k.cx));
+  const int v0 = static_cast<int>(std::floor(k.fy * s.y() / s.z() + k.cy));
+  const int reach = static_cast<int>(std::ceil(radius * std::max(k.fx, k.fy) / s.z())) + 2;
+  std::vector<double> z;
+  for (int v = std::max(0, v0 - reach); v <= std::min(k.height - 1, v0 + reach); ++v) {
+    for (int u = std::max(0, u0 - reach); u <= std::min(k.width - 1, u0 + reach); ++u) {
+      if (!view.HasReturn(u, v)) continue;
+      const Eigen::Vector3d q = view.WorldPoint(u, v);
+      if ((q.head<2>() - p.head<2>()).norm() <= radius) z.push_back(q.z());
+    }
+  }
+  if (z.empty()) return std::nullopt;
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  return z[z.size() / 2];
+}
+
 }  // namespace
 
 Result<ScanOutput> ComputeScan(const ScanObservations& obs, const std::string& scene_name,
@@ -77,14 +105,32 @@ Result<ScanOutput> ComputeScan(const ScanObservations& obs, const std::string& s
   for (std::size_t i = 0; i < P.size(); ++i) by_height[i] = i;
   std::sort(by_height.begin(), by_height.end(),
             [&](std::size_t a, std::size_t b) { return top[a] > top[b]; });
+  // A carving hull reaches past its object (shadows, the voxel size), so a
+  // mark beside a taller object can lie inside the taller one's hull: a low
+  // box's mark beside its taller flush neighbour, a carrier's beside its
+  // child. Taken as the taller one's, it is off by the parallax of the height
+  // difference and moves with the other body (random-29: two such marks
+  // split a box that moved as one). The top view says which surface is under
+  // the mark: a hull counts only where its top's height is what the returns
+  // within a mark's radius say (within 1.5 voxels, as for the refined
+  // heights). A mark no agreeing hull holds, or with no returns under it,
+  // goes to the highest hull that holds it, as before.
+  const double band = 1.5 * vol.value->voxel_m();
   for (const auto& m : out.marks) {
+    std::optional<std::size_t> holder, agreeing;
     for (std::size_t i : by_height) {
       const Eigen::Vector3d w = observe::PixelOnPlane(obs.top_frame, m.pixel, top[i]);
-      if (DistanceOutside(P[i].top, w.head<2>()) <= o.mark_on_top_margin_m) {
-        marks_of[i].push_back(w);
+      if (DistanceOutside(P[i].top, w.head<2>()) > o.mark_on_top_margin_m) continue;
+      if (!holder) holder = i;
+      const auto z = RangeHeightNear(obs.views[0], w, kMarkRadiusForHeightM);
+      if (!z) break;  // nothing under it to tell: the highest holder
+      if (std::abs(*z - top[i]) <= band) {
+        agreeing = i;
         break;
       }
     }
+    if (const auto i = agreeing ? agreeing : holder)
+      marks_of[*i].push_back(observe::PixelOnPlane(obs.top_frame, m.pixel, top[*i]));
   }
 
   model::Model& m = out.model;

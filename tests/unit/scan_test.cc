@@ -49,6 +49,17 @@ void ExpectEveryObjectFoundAndPlaced(const hv::testing::ScanScore& score, const 
   EXPECT_LT(score.max_centroid_error_m, 0.003) << name;
 }
 
+// How far (m, in 3-D) a found mark lies from the nearest true one.
+double DistanceToNearestTrueMark(const world::Snapshot& truth, const Eigen::Vector3d& m) {
+  double best = INFINITY;
+  for (const auto& solid : truth.solids)
+    for (const auto& tm : solid.top_marks)
+      best = std::min(
+          best,
+          (solid.world_T_body * Eigen::Vector3d(tm.x(), tm.y(), solid.shape.Height()) - m).norm());
+  return best;
+}
+
 TEST(ScanTest, EveryReferenceSceneGivesTheRightInitialGraph) {
   const std::filesystem::path dir = std::filesystem::path(HV_SHARED_DIR) / "scenes";
   if (!std::filesystem::exists(dir)) GTEST_SKIP();
@@ -83,15 +94,37 @@ TEST(ScanTest, MarksOnEachTopAreFound) {
     EXPECT_EQ(node.markers.size(), 4u) << node.id;
     // Each found mark lies within 1 mm of a true mark (camera 1 m up, ~0.65 mm per pixel).
     for (const auto& m : node.markers) {
-      double best = INFINITY;
-      for (const auto& solid : truth.solids)
-        for (const auto& tm : solid.top_marks)
-          best = std::min(
-              best, (solid.world_T_body * Eigen::Vector3d(tm.x(), tm.y(), solid.shape.Height()) - m)
-                        .norm());
+      const double best = DistanceToNearestTrueMark(truth, m);
       EXPECT_LT(best, 0.001) << node.id;
     }
   }
+}
+
+// A carving hull reaches past its object, so a mark beside a taller object
+// can lie inside the taller one's hull, and it was taken as the taller one's
+// (random-29: two marks of a low box flush against a taller box; the two
+// boxes moved differently, and the taller was split in two by the
+// difference). The top view's returns under a mark say which top it is on.
+TEST(ScanTest, AMarkGoesToTheTopThatTheRangeImageSaysItLiesOn) {
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-29-carrier-marks-in-its-childs-hull.json");
+  devices::EmulatedRig rig(s);
+  const auto out = Scan(rig, s.name);
+  ASSERT_TRUE(out.ok()) << out.error;
+  const auto truth = rig.TruthForEvaluation();
+  std::size_t marks = 0, true_marks = 0;
+  for (const auto& solid : truth.solids) true_marks += solid.top_marks.size();
+  for (const auto& node : out.value->model.nodes) {
+    if (node.kind != model::NodeKind::kObject) continue;
+    for (const auto& m : node.markers) {
+      ++marks;
+      // Within 1 mm in 3-D of a true mark: a mark put on the wrong top is
+      // off by that top's height above the right one (here 20 mm).
+      const double best = DistanceToNearestTrueMark(truth, m);
+      EXPECT_LT(best, 0.001) << node.id << " mark at " << m.transpose();
+    }
+  }
+  EXPECT_EQ(marks, true_marks);
 }
 
 // How far (m) a polygon's vertices reach outside an axis-aligned rectangle.
