@@ -45,7 +45,7 @@ hv_test(scan_test SOURCES unit/scan_test.cc LIBS hv_jobs hv_test_support)
 hv_test(motion_test SOURCES unit/motion_test.cc LIBS hv_learn)
 hv_test(learn_test SOURCES unit/learn_test.cc LIBS hv_learn)
 hv_test(outline_test SOURCES unit/outline_test.cc LIBS hv_learn hv_devices hv_scene)
-hv_test(track_test SOURCES unit/track_test.cc LIBS hv_learn hv_camera hv_scene)
+hv_test(track_test SOURCES unit/track_test.cc LIBS hv_learn hv_camera hv_scene hv_test_support)
 hv_test(explore_test SOURCES unit/explore_test.cc LIBS hv_jobs hv_test_support)
 
 # Accuracy evaluation: a program that prints its figures (hveval scan).

@@ -1,5 +1,6 @@
 #include "solver/observe/marks.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -14,7 +15,10 @@ bool MarkOptions::IsValid(std::string* why) const {
   if (!(mark_diameter_m > 0)) return bad("mark_diameter_m must be > 0");
   if (!(min_contrast_dn > 0 && min_contrast_dn < 255))
     return bad("min_contrast_dn must be in (0, 255)");
-  if (!(area_tolerance > 0 && area_tolerance < 1)) return bad("area_tolerance must be in (0, 1)");
+  if (!(min_peak_contrast_dn >= min_contrast_dn && min_peak_contrast_dn < 255))
+    return bad("min_peak_contrast_dn must be in [min_contrast_dn, 255)");
+  if (!(min_area_ratio > 0 && min_area_ratio < 1 && max_area_ratio > 1))
+    return bad("min_area_ratio must be in (0, 1) and max_area_ratio > 1");
   return true;
 }
 
@@ -39,8 +43,7 @@ void DetectInto(const cv::Mat& img, const cv::Point& origin, const CameraFrame& 
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
   for (int c = 1; c < n; ++c) {
     const double area = stats.at<int>(c, cv::CC_STAT_AREA);
-    if (area < (1 - o.area_tolerance) * expected_area ||
-        area > (1 + o.area_tolerance) * expected_area)
+    if (area < o.min_area_ratio * expected_area || area > o.max_area_ratio * expected_area)
       continue;
     const int bw = stats.at<int>(c, cv::CC_STAT_WIDTH), bh = stats.at<int>(c, cv::CC_STAT_HEIGHT);
     if (bw > 2 * bh || bh > 2 * bw) continue;  // round, not a stripe
@@ -49,17 +52,18 @@ void DetectInto(const cv::Mat& img, const cv::Point& origin, const CameraFrame& 
     const int x0 = std::max(0, stats.at<int>(c, cv::CC_STAT_LEFT) - 2),
               y0 = std::max(0, stats.at<int>(c, cv::CC_STAT_TOP) - 2);
     const int x1 = std::min(w - 1, x0 + bw + 4), y1 = std::min(h - 1, y0 + bh + 4);
-    double sw = 0, su = 0, sv = 0;
+    double sw = 0, su = 0, sv = 0, peak = 0;
     for (int v = y0; v <= y1; ++v) {
       for (int u = x0; u <= x1; ++u) {
         const double d = contrast.at<short>(v, u);
+        if (labels.at<int>(v, u) == c) peak = std::max(peak, d);
         if (d <= 0.25 * o.min_contrast_dn) continue;
         sw += d;
         su += d * (u + 0.5);
         sv += d * (v + 0.5);
       }
     }
-    if (sw <= 0) continue;
+    if (sw <= 0 || peak < o.min_peak_contrast_dn) continue;
     out.push_back({{su / sw + origin.x, sv / sw + origin.y}, area});
   }
 }

@@ -15,8 +15,15 @@ namespace hv::observe {
 struct MarkOptions {
   double mark_diameter_m = 0.005;  ///< the paper's 5 mm marks
   double min_contrast_dn = 40.0;   ///< darker than the surrounding surface by at least this
-  double area_tolerance =
-      0.6;  ///< blob area within (1 -/+ this) of the expected at the camera's distance
+  /// The blob's darkest pixel at least this much darker: black paint, not a
+  /// shaded side (over the 40 random scenes, sides that passed the area and
+  /// shape tests peaked at 49 to 73 DN; marks at 148 or more).
+  double min_peak_contrast_dn = 80.0;
+  /// Blob area over the expected at the camera's distance: from this (a mark
+  /// partly hidden by a higher edge has its centroid moved; whole marks gave
+  /// 0.86 to 1.53, cut ones 0.46 and 0.60)...
+  double min_area_ratio = 0.75;
+  double max_area_ratio = 1.6;  ///< ... to this
   bool IsValid(std::string* why) const;
 };
 

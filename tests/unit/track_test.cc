@@ -4,6 +4,7 @@
 // the finger hides one of its marks and where a mark is gone for good.
 #include "solver/track/mark_tracker.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -11,6 +12,7 @@
 
 #include "devices/camera/camera.h"
 #include "solver/motion/rigid_fit.h"
+#include "tests/support/random_scene.h"
 
 namespace hv::track {
 namespace {
@@ -76,6 +78,42 @@ TEST(MarkDetectionTest, EveryMarkIsFoundToAFractionOfAPixel) {
     }
     EXPECT_EQ(found.size(), marks) << "nothing but the marks is taken for a mark, seed " << seed;
   }
+}
+
+// Over the random generator's scenes, nothing but a whole mark is taken for
+// one: not the corner of a shaded side (random-7, -8, -20, -24: 11 px and
+// more from any mark), nor a mark that a higher edge cuts (random-1, -14),
+// whose centroid lies 2 px off. Whole marks near a top's edge lie up to 1.1
+// px off (the median background there takes in the darker side), so the
+// bound here is 1.5 px; marks on open tops are held to 0.3 px above.
+constexpr double kWholeMarkTolPx = 1.5;
+
+TEST(MarkDetectionTest, NoShadedSideOrCutMarkIsTakenForAMark) {
+  int true_marks = 0, found_right = 0;
+  for (int seed = 1; seed <= 40; ++seed) {
+    const scene::Scene s = hv::testing::RandomScene(seed);
+    const world::Snapshot w = world::SnapshotAtRest(s);
+    devices::EmulatedCamera camera([&] { return w; }, s.devices.camera, s.Seed());
+    const CameraFrame f = *camera.Capture().value;
+    double depth = 0;  // to the mean top, as the scan takes it
+    for (const auto& solid : w.solids)
+      depth += Depth(f, solid) / static_cast<double>(w.solids.size());
+    std::vector<Eigen::Vector2d> truth;
+    for (const auto& solid : w.solids)
+      for (std::size_t k = 0; k < solid.top_marks.size(); ++k)
+        truth.push_back(f.Project(MarkInWorld(solid, k)));
+    true_marks += static_cast<int>(truth.size());
+    for (const auto& m : observe::DetectMarks(f, depth)) {
+      double nearest = 1e9;
+      for (const auto& t : truth) nearest = std::min(nearest, (m.pixel - t).norm());
+      EXPECT_LT(nearest, kWholeMarkTolPx)
+          << "random-" << seed << ": a blob at " << m.pixel.transpose() << " is no whole mark ("
+          << nearest << " px off)";
+      found_right += nearest < kWholeMarkTolPx;
+    }
+  }
+  // The rest are hidden under higher objects' edges (12 of 639).
+  EXPECT_GE(found_right, 0.97 * true_marks);
 }
 
 // The tracker searches only around predicted marks; that must lose nothing:
