@@ -304,11 +304,32 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
       // A short slide leaves the direction uncertain: slide it along the rail.
       double longest = 0;
       for (const auto& mo : c.motions) longest = std::max(longest, mo.t.norm());
+      double extra_sigma = 0;
+      for (const auto* p : u) extra_sigma = std::max(extra_sigma, p->extra_sigma_m);
+      const double direction_sigma = std::sqrt(2.0) * extra_sigma / std::max(longest, 1e-6);
+      const auto along = std::count_if(
+          u.begin(), u.end(), [](const PushObservation* p) { return p->through_centroid; });
+      auto slide_along = [&] {
+        v.next_direction = k.direction;
+        for (const auto& mo : c.motions)
+          if (mo.t.norm() == longest && mo.t.dot(k.direction) < 0) v.next_direction = -k.direction;
+      };
+      if (longest >= o.min_rail_travel_m && direction_sigma > o.rail_direction_sigma_rad &&
+          along < 1) {
+        // Back the way it came: a long slide that ended may have met the
+        // rail's end, and the way back is at least as long.
+        slide_along();
+        v.next_direction = -v.next_direction;
+        char buf[200];
+        std::snprintf(buf, sizeof buf,
+                      "slid %.1f mm without turning, seen by its outline (%.2f mm): a rail whose "
+                      "direction is known to %.1f degrees; sliding it along to measure it better",
+                      longest * 1e3, extra_sigma * 1e3, direction_sigma * 180 / M_PI);
+        return unsettled(NextPush::kAlongRail, buf);
+      }
       if (longest < o.min_rail_travel_m) {
         // Slid along it twice and still short: at the end of a rail, or held
         // by something; more pushes would not tell its direction.
-        const auto along = std::count_if(
-            u.begin(), u.end(), [](const PushObservation* p) { return p->through_centroid; });
         char buf[160];
         if (along >= 2) {
           std::snprintf(buf, sizeof buf,
@@ -317,9 +338,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
                         longest * 1e3, static_cast<int>(along));
           return unsettled(NextPush::kNone, buf);
         }
-        v.next_direction = k.direction;
-        for (const auto& mo : c.motions)
-          if (mo.t.norm() == longest && mo.t.dot(k.direction) < 0) v.next_direction = -k.direction;
+        slide_along();
         std::snprintf(buf, sizeof buf,
                       "slid only %.1f mm without turning: a rail; sliding it "
                       "along to measure its direction",
@@ -474,6 +493,7 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (!(outline_confidence >= 0 && outline_confidence <= 1))
     return bad("outline_confidence must be in [0, 1]");
   if (min_marks < 2) return bad("min_marks must be >= 2");
+  if (!(rail_direction_sigma_rad > 0)) return bad("rail_direction_sigma_rad must be > 0");
   if (!(bounded_prior >= 0 && bounded_prior < 1)) return bad("bounded_prior must be in [0, 1)");
   if (!(bound_range_m > 0)) return bad("bound_range_m must be > 0");
   if (!(doubtful_ratio > 0 && doubtful_ratio < 1)) return bad("doubtful_ratio must be in (0, 1)");

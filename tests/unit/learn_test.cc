@@ -111,6 +111,36 @@ TEST(ClassifyTest, AShortSlideAsksToSlideAlongTheRail) {
   EXPECT_NE(stuck.constraint.reason->find("not known"), std::string::npos);
 }
 
+TEST(ClassifyTest, ARailSeenByItsOutlineIsSlidBackAlongItToKnowItsDirection) {
+  // random-8: a rail box covered by what it carries, followed by its outline
+  // (0.4 mm per point), slid 11 mm to its rail's end; its direction was known
+  // to about 2.9 degrees, and came out 2.9 off. It is slid back along the rail.
+  std::mt19937_64 rng(8);
+  const Eigen::Vector2d rail(0.5, std::sqrt(3.0) / 2);
+  model::Motion2 there, back;
+  there.t = 0.011 * rail;
+  back.t = -0.03 * rail;
+  auto outline = [](PushObservation p) {
+    p.extra_sigma_m = 4e-4;
+    p.outline_tracked = true;
+    return p;
+  };
+  const PushObservation first = outline(Observe(there, {0.34, 0.94}, &rng));
+  const auto v = ClassifyByModelSelection({first}, Box(), Options());
+  EXPECT_FALSE(v.settled);
+  EXPECT_EQ(v.next, NextPush::kAlongRail);
+  EXPECT_LT(v.next_direction.dot(rail), -0.99) << "back the way it came";
+  PushObservation second = outline(Observe(back, -rail, &rng));
+  second.through_centroid = true;
+  const auto w = ClassifyByModelSelection({first, second}, Box(), Options());
+  EXPECT_TRUE(w.settled);
+  ASSERT_EQ(w.constraint.type, ConstraintType::kRail);
+  EXPECT_LT(std::acos(std::min(1.0, std::abs(w.constraint.direction.dot(rail)))), 0.5 * M_PI / 180);
+  // Seen by its marks, the same slide settles it at once.
+  EXPECT_TRUE(
+      ClassifyByModelSelection({Observe(there, {0.34, 0.94}, &rng)}, Box(), Options()).settled);
+}
+
 TEST(ClassifyTest, StillnessIsFixedOnlyAfterTwoDirections) {
   std::mt19937_64 rng(5);
   const auto one = ClassifyByModelSelection({Observe({}, {1, 0}, &rng)}, Box(), Options());
