@@ -104,7 +104,7 @@ struct ClassifyOptions {
   double min_rail_travel_m = 0.005;  ///< a rail slid less than this is slid along again
   /// A rail seen by its outline (points sigma s, longest slide L) knows its
   /// direction to about sqrt(2) s / L; above this it is slid along once more
-  /// (random-8: 0.4 mm over 13.8 mm, 2.3 degrees, and it came out 2.7 off).
+  /// (random-8: 0.4 mm over 11.3 mm, 2.9 degrees, and it came out 2.9 off).
   double rail_direction_sigma_rad = 0.5 * M_PI / 180;
   /// A free slide does not exclude bounds beyond it (Fig. 9's priority 3):
   /// with this prior share of bounded objects, their stops spread up to

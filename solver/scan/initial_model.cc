@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <utility>
 
 #include "solver/core/format_error.h"
 #include "solver/model/model_json.h"
@@ -117,20 +118,21 @@ Result<ScanOutput> ComputeScan(const ScanObservations& obs, const std::string& s
   // goes to the highest hull that holds it, as before.
   const double band = 1.5 * vol.value->voxel_m();
   for (const auto& m : out.marks) {
-    std::optional<std::size_t> holder, agreeing;
+    // (part, the mark on its top) for the highest holder and the agreeing one
+    std::optional<std::pair<std::size_t, Eigen::Vector3d>> holder, agreeing;
     for (std::size_t i : by_height) {
       const Eigen::Vector3d w = observe::PixelOnPlane(obs.top_frame, m.pixel, top[i]);
       if (DistanceOutside(P[i].top, w.head<2>()) > o.mark_on_top_margin_m) continue;
-      if (!holder) holder = i;
+      if (!holder) holder.emplace(i, w);
       const auto z = RangeHeightNear(obs.views[0], w, kMarkRadiusForHeightM);
       if (!z) break;  // nothing under it to tell: the highest holder
       if (std::abs(*z - top[i]) <= band) {
-        agreeing = i;
+        agreeing.emplace(i, w);
         break;
       }
     }
-    if (const auto i = agreeing ? agreeing : holder)
-      marks_of[*i].push_back(observe::PixelOnPlane(obs.top_frame, m.pixel, top[*i]));
+    if (const auto& taker = agreeing ? agreeing : holder)
+      marks_of[taker->first].push_back(taker->second);
   }
 
   model::Model& m = out.model;
