@@ -13,7 +13,7 @@ hv_project_target(hv_model)
 
 # The scan: viewpoints, carving, decomposition into the initial graph.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
-add_library(hv_scan observe/viewpoints.cc observe/marks.cc observe/range_fusion.cc carve/volume.cc decompose/decompose.cc
+add_library(hv_scan observe/viewpoints.cc observe/marks.cc observe/range_fusion.cc carve/volume.cc decompose/decompose.cc decompose/top_steps.cc
                     scan/initial_model.cc scan/pictures.cc)
 target_link_libraries(hv_scan PUBLIC hv_model PRIVATE ${OpenCV_LIBS})
 target_include_directories(hv_scan SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -740,8 +740,7 @@ struct Exploration::Impl {
           // The force limit stops it only against a neighbour ahead: one it
           // stood flush against and was pushed away from is still as near.
           // A slowdown may be a turn into a neighbour beside it.
-          const Eigen::Vector2d ahead =
-              learn::PolygonCentroid(there) - learn::PolygonCentroid(moved);
+          const Eigen::Vector2d ahead = PolygonCentroid(there) - PolygonCentroid(moved);
           if ((!obs.blocked || ahead.dot(ev.direction) > 0) &&
               decompose::ConvexDistance(moved, there) < o.neighbour_contact_m) {
             if (other_side) {

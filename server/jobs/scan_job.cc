@@ -66,7 +66,11 @@ Result<scan::ScanOutput> RunScan(Devices d, const std::string& scene_name, const
   report(0.7, "carving the volume and decomposing it into objects");
   auto out = scan::ComputeScan(obs, scene_name, o.scan);
   if (!out.ok()) return out;
-  report(1.0, "scan done: " + std::to_string(out.value->parts.parts.size()) + " objects");
+  std::string done = "scan done: " + std::to_string(out.value->parts.parts.size()) + " objects";
+  if (const auto n = out.value->top_steps.size())
+    done += " (" + std::to_string(n) + (n == 1 ? " part" : " parts") +
+            " split along a step the top view saw in it)";
+  report(1.0, done);
   return out;
 }
 

@@ -144,6 +144,24 @@ double SignedArea(const Polygon2& polygon) {
   return 0.5 * twice;
 }
 
+Eigen::Vector2d PolygonCentroid(const Polygon2& p) {
+  double a = 0;
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Eigen::Vector2d& u = p[i];
+    const Eigen::Vector2d& v = p[(i + 1) % p.size()];
+    const double w = u.x() * v.y() - v.x() * u.y();
+    a += w;
+    c += w * (u + v);
+  }
+  if (std::abs(a) < 1e-15) {
+    c.setZero();
+    for (const auto& q : p) c += q;
+    return c / static_cast<double>(std::max<std::size_t>(1, p.size()));
+  }
+  return c / (3 * a);
+}
+
 bool PolygonContains(const Polygon2& polygon, const Eigen::Vector2d& p) {
   bool inside = false;
   for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {

@@ -44,6 +44,9 @@ double SignedSeparation(const Footprint& a, const Footprint& b);
 /// Signed area of a polygon (positive when counter-clockwise), m^2.
 double SignedArea(const Polygon2& polygon);
 
+/// The area centroid of a polygon (the vertex mean for a degenerate one).
+Eigen::Vector2d PolygonCentroid(const Polygon2& polygon);
+
 /// Even-odd point-in-polygon test for a simple polygon.
 bool PolygonContains(const Polygon2& polygon, const Eigen::Vector2d& p);
 

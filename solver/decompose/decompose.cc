@@ -299,6 +299,33 @@ double ConvexDistance(const Polygon2& a, const Polygon2& b, Eigen::Vector2d* on_
   return gap <= 0 ? 0.0 : best;
 }
 
+void RelateParts(const Eigen::Vector2d& workspace_m, double adjacency_gap_m, Decomposition* d) {
+  // Adjacency and free spaces among objects on the same carrier.
+  d->adjacent.clear();
+  d->free_space.clear();
+  const double hx = workspace_m.x() / 2, hy = workspace_m.y() / 2;
+  const Polygon2 table{{hx, hy}, {-hx, hy}, {-hx, -hy}, {hx, -hy}};
+  const std::vector<Part>& parts = d->parts;
+  for (std::size_t a = 0; a < parts.size(); ++a) {
+    const Part& pa = parts[a];
+    Polygon2 fs = pa.parent < 0 ? table : parts[pa.parent].top;
+    for (std::size_t b = 0; b < parts.size(); ++b) {
+      if (a == b || parts[b].parent != pa.parent) continue;
+      Eigen::Vector2d ca, cb;
+      const double dist = ConvexDistance(pa.footprint, parts[b].footprint, &ca, &cb);
+      if (a < b && dist <= adjacency_gap_m)
+        d->adjacent.emplace_back(static_cast<int>(a), static_cast<int>(b));
+      // The half of the carrier on this side of the line between them (4.3).
+      Eigen::Vector2d n =
+          dist > 1e-9 ? Eigen::Vector2d((cb - ca) / dist)
+                      : Eigen::Vector2d((parts[b].centroid - pa.centroid).head<2>().normalized());
+      if (!n.allFinite()) continue;
+      fs = ClipToHalfPlane(fs, n, n.dot(0.5 * (ca + cb)));
+    }
+    d->free_space.push_back(fs);
+  }
+}
+
 Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d& workspace_m,
                                 const DecomposeOptions& o) {
   using R = Result<Decomposition>;
@@ -730,27 +757,7 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
     p.top = ConvexHull(top_pts[id]);
   }
 
-  // Adjacency and free spaces among objects on the same carrier.
-  const double hx = workspace_m.x() / 2, hy = workspace_m.y() / 2;
-  const Polygon2 table{{hx, hy}, {-hx, hy}, {-hx, -hy}, {hx, -hy}};
-  for (std::size_t a = 0; a < out.parts.size(); ++a) {
-    const Part& pa = out.parts[a];
-    Polygon2 fs = pa.parent < 0 ? table : out.parts[pa.parent].top;
-    for (std::size_t b = 0; b < out.parts.size(); ++b) {
-      if (a == b || out.parts[b].parent != pa.parent) continue;
-      Eigen::Vector2d ca, cb;
-      const double d = ConvexDistance(pa.footprint, out.parts[b].footprint, &ca, &cb);
-      if (a < b && d <= o.adjacency_gap_voxels * s)
-        out.adjacent.emplace_back(static_cast<int>(a), static_cast<int>(b));
-      // The half of the carrier on this side of the line between them (4.3).
-      Eigen::Vector2d n =
-          d > 1e-9 ? Eigen::Vector2d((cb - ca) / d)
-                   : Eigen::Vector2d((out.parts[b].centroid - pa.centroid).head<2>().normalized());
-      if (!n.allFinite()) continue;
-      fs = ClipToHalfPlane(fs, n, n.dot(0.5 * (ca + cb)));
-    }
-    out.free_space.push_back(fs);
-  }
+  RelateParts(workspace_m, o.adjacency_gap_voxels * s, &out);
 
   // Contact planes: slices with concave L-joint edges.
   for (int k = 0; k < nz; ++k) {

@@ -59,6 +59,12 @@ struct Decomposition {
 Result<Decomposition> Decompose(const carve::Volume& volume, const Eigen::Vector2d& workspace_m,
                                 const DecomposeOptions& options = {});
 
+/// Recomputes `d`'s adjacency and free spaces (paper 4.3) from its parts:
+/// footprints within `adjacency_gap_m` on the same carrier touch, and each
+/// part's free space is its carrier's top (the table within `workspace_m`
+/// for the floor) cut halfway towards each neighbour. Decompose ends with it.
+void RelateParts(const Eigen::Vector2d& workspace_m, double adjacency_gap_m, Decomposition* d);
+
 /// Convex hull (Andrew's monotone chain), counter-clockwise, no repeated point.
 Polygon2 ConvexHull(Polygon2 points);
 /// `polygon` (convex) clipped to the half-plane n . p <= c.

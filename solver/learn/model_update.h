@@ -40,7 +40,4 @@ struct SplitOutcome {
 Result<SplitOutcome> SplitNode(model::Model* model, const std::string& id,
                                const motion::Points2& group_a, const motion::Points2& group_b);
 
-/// The area centroid of a polygon (the vertex mean for a degenerate one).
-Eigen::Vector2d PolygonCentroid(const Polygon2& polygon);
-
 }  // namespace hv::learn

@@ -89,10 +89,25 @@ Result<ScanOutput> ComputeScan(const ScanObservations& obs, const std::string& s
   for (const auto& v : obs.views) views.push_back(&v);
   auto vol = carve::CarveVolume(views, o.volume);
   if (!vol.ok()) return R::Fail("scan: " + vol.error);
+  std::string why;
+  if (!o.top_steps.IsValid(&why)) return R::Fail("scan: " + why);
   auto parts = decompose::Decompose(*vol.value, o.volume.workspace_m, o.decompose);
   if (!parts.ok()) return R::Fail("scan: " + parts.error);
 
   ScanOutput out;
+  {
+    const RangeImage& top_view = obs.views[0];
+    std::vector<Eigen::Vector3d> top_points;
+    top_points.reserve(static_cast<std::size_t>(top_view.intrinsics.width) *
+                       top_view.intrinsics.height);
+    for (int v = 0; v < top_view.intrinsics.height; ++v)
+      for (int u = 0; u < top_view.intrinsics.width; ++u)
+        if (top_view.HasReturn(u, v)) top_points.push_back(top_view.WorldPoint(u, v));
+    const double voxel = vol.value->voxel_m();
+    out.top_steps = decompose::SplitFlushSteps(top_points, voxel, o.volume.workspace_m,
+                                               o.decompose.adjacency_gap_voxels * voxel,
+                                               o.top_steps, &*parts.value);
+  }
   const auto& P = parts.value->parts;
   const std::vector<double> top = RefinedTopHeights(obs.views[0], P, vol.value->voxel_m());
   // Marks: each goes to the highest top whose outline holds it at that height.

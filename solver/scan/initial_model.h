@@ -11,6 +11,7 @@
 #include "solver/core/result.h"
 #include "solver/core/sensor_data.h"
 #include "solver/decompose/decompose.h"
+#include "solver/decompose/top_steps.h"
 #include "solver/model/model.h"
 #include "solver/observe/marks.h"
 #include "solver/observe/viewpoints.h"
@@ -20,6 +21,7 @@ namespace hv::scan {
 struct ScanOptions {
   carve::VolumeOptions volume;
   decompose::DecomposeOptions decompose;
+  decompose::TopStepOptions top_steps;  ///< flush neighbours told apart by the top view
   observe::MarkOptions marks;
   double mark_on_top_margin_m =
       0.004;  ///< a mark may sit this far outside a top's hull (marks keep 6 mm from a child)
@@ -34,7 +36,8 @@ struct ScanOutput {
   model::Model model;
   carve::Volume volume;
   decompose::Decomposition parts;
-  std::vector<observe::DetectedMark> marks;  ///< every mark found in the frame
+  std::vector<observe::DetectedMark> marks;   ///< every mark found in the frame
+  std::vector<decompose::TopStep> top_steps;  ///< parts split where the top view saw a step
 };
 
 /// Fails with a reason (empty view, no objects) rather than returning a model

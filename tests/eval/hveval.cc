@@ -52,7 +52,14 @@ void Run(hv::scene::Scene s, double noise, Tally* t) {
   t->all_right += score.AllRight(kCentroidTolM, kMinIoU);
   t->iou += score.iou;
   t->centroid += score.mean_centroid_error_m;
-  std::printf("%s%s\n", score.Line(s.name).c_str(),
+  // Parts split along a step the top view saw (decompose/top_steps.h).
+  std::string steps;
+  for (const auto& st : out.value->top_steps) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, " step=%.1fmm", 1e3 * (st.high_m - st.low_m));
+    steps += buf;
+  }
+  std::printf("%s%s%s\n", score.Line(s.name).c_str(), steps.c_str(),
               score.AllRight(kCentroidTolM, kMinIoU) ? "" : "  <-");
 }
 
@@ -126,6 +133,13 @@ void RunExplore(hv::scene::Scene s, double noise, hv::jobs::Estimator est, Explo
   const auto sc = hv::testing::ScoreExplore(s, rig.TruthForEvaluation(), out.value->model,
                                             static_cast<int>(out.value->pushes.size()));
   const int right = sc.Right(kRailTolRad, kAxisTolM);
+  if (g_verbose)
+    for (const auto& a : sc.arcs)
+      std::printf("    arc %s %s -> %s %s (%.2f)%s\n", a.truth_id.c_str(),
+                  kClasses[static_cast<int>(a.truth)],
+                  a.node_id.empty() ? "unmatched" : a.node_id.c_str(),
+                  kClasses[static_cast<int>(a.found)], a.confidence,
+                  a.Right(kRailTolRad, kAxisTolM) ? "" : "  WRONG");
   // Was the scan already right (objects, up to merged touching neighbours,
   // and parents)? Pushing cannot mend a wrong decomposition.
   const auto scan_score = hv::testing::ScoreScan(s, hv::world::SnapshotAtRest(s), out.value->scan);

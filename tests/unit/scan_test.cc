@@ -196,6 +196,27 @@ TEST(ScanTest, ALowBoxFlushAgainstATallerOneKeepsItsOwnFootprint) {
   }
 }
 
+// random-6, kept as the generator made it: boxes of 39.5 and 35.3 mm flush
+// along a 96 mm side, less than two voxels apart in height, were one part in
+// the volume at 1x and 3x noise (4 objects for 5). The top view's range image
+// shows the step and the part is split along it (decompose/top_steps.h).
+TEST(ScanTest, FlushBoxesALittleDifferentInHeightAreSplitByTheTopView) {
+  for (const double noise : {1.0, 3.0}) {
+    scene::Scene s =
+        scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/random-6-flush-step.json");
+    s.devices.range_sensor.noise_m *= noise;
+    s.devices.camera.noise_dn *= noise;
+    devices::EmulatedRig rig(s);
+    const auto out = Scan(rig, s.name);
+    ASSERT_TRUE(out.ok()) << out.error;
+    const auto score = hv::testing::ScoreScan(s, rig.TruthForEvaluation(), *out.value);
+    std::printf("noise x%.0f: %s\n", noise, score.Line(s.name).c_str());
+    ExpectEveryObjectFoundAndPlaced(score, s.name);
+    ASSERT_EQ(out.value->top_steps.size(), 1u);
+    EXPECT_NEAR(out.value->top_steps[0].high_m - out.value->top_steps[0].low_m, 0.0042, 0.001);
+  }
+}
+
 // A taller box flush beside a low one whose top the carving left ragged:
 // the slice pass started a part a layer thick on the low box's top, and the
 // taller box, flush with that part, split from it and so stood on the low box
