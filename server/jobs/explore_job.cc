@@ -259,6 +259,7 @@ bool ExploreJobOptions::IsValid(std::string* why) const {
     return false;
   };
   std::string w;
+  if (!scan.scan.IsValid(&w)) return bad("scan: " + w);
   if (!planner.IsValid(&w)) return bad("planner: " + w);
   if (!classify.IsValid(&w)) return bad("classify: " + w);
   if (!track.IsValid(&w)) return bad("track: " + w);

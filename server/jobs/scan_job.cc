@@ -34,6 +34,11 @@ Result<scan::ScanOutput> RunScan(Devices d, const std::string& scene_name, const
   auto report = [&](double f, const std::string& stage) {
     if (progress) progress(f, stage);
   };
+  // Bad options are refused before any device moves.
+  if (std::string why; !o.scan.IsValid(&why)) return R::Fail("scan: options: " + why);
+  if (!(o.top_view_height_m > 0)) return R::Fail("scan: options: top_view_height_m must be > 0");
+  if (o.max_captures_per_view < 1)
+    return R::Fail("scan: options: max_captures_per_view must be >= 1");
   scan::ScanObservations obs;
   const Eigen::Isometry3d top = LookAt({0, 0, o.top_view_height_m}, {0, 0, 0});
   report(0.0, "moving the range sensor to the top view");
@@ -53,6 +58,11 @@ Result<scan::ScanOutput> RunScan(Devices d, const std::string& scene_name, const
   for (std::size_t i = 0; i < plan.value->sides.size(); ++i) {
     const auto& pose = plan.value->sides[i];
     const std::string name = observe::ViewpointPlan::kNames[i];
+    if (plan.value->brought_in_m[i] > 0)
+      report(0.15 + 0.12 * i,
+             name + " view brought " +
+                 std::to_string(static_cast<int>(1e3 * plan.value->brought_in_m[i])) +
+                 " mm nearer to stay within the arm's reach");
     if (auto moved = d.manipulator.MoveSensorTo(pose); !moved.ok())
       return R::Fail("scan: " + name + " view: " + moved.error);
     auto img = CaptureView(d.range_sensor, pose, o.max_captures_per_view, &captures);

@@ -16,6 +16,7 @@ bool ViewpointOptions::IsValid(std::string* why) const {
   if (!(standoff_margin_m >= 0)) return bad("standoff_margin_m must be >= 0");
   if (!(fov_rad > 0 && fov_rad < M_PI)) return bad("fov_rad must be in (0, pi)");
   if (min_object_points < 3) return bad("min_object_points must be >= 3");
+  if (!(max_reach_m > min_sensor_height_m)) return bad("max_reach_m must be > min_sensor_height_m");
   return true;
 }
 
@@ -91,13 +92,23 @@ Result<ViewpointPlan> PlanViewpoints(const RangeImage& top, const ViewpointOptio
   const double d2 = half2 + 0.5 * std::max(2 * half1, e.height_m) / t + o.standoff_margin_m;
   const double z = std::max(e.height_m / 2, o.min_sensor_height_m);
   const Eigen::Vector3d target(mean.x(), mean.y(), e.height_m / 2);
-  auto at = [&](const Eigen::Vector2d& dir, double d) {
-    const Eigen::Vector2d p = mean + d * dir;
-    return LookAt({p.x(), p.y(), z}, target);
+  // The farthest stand-off along `dir` within the reach (less a millimetre):
+  // the larger root of |mean + d dir|^2 + z^2 = reach^2.
+  auto within_reach = [&](const Eigen::Vector2d& dir, double d) {
+    const double r = o.max_reach_m - 0.001, b = mean.dot(dir);
+    const double disc = b * b - (mean.squaredNorm() + z * z - r * r);
+    return disc > 0 ? std::min(d, -b + std::sqrt(disc)) : d;
   };
   ViewpointPlan plan;
   plan.extent = e;
-  plan.sides = {at(e1, d1), at(-e1, d1), at(e2, d2), at(-e2, d2)};
+  const std::array<Eigen::Vector2d, 4> dirs{e1, -e1, e2, -e2};
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double wanted = i < 2 ? d1 : d2;
+    const double d = std::max(0.0, within_reach(dirs[i], wanted));
+    plan.brought_in_m[i] = wanted - d;
+    const Eigen::Vector2d p = mean + d * dirs[i];
+    plan.sides[i] = LookAt({p.x(), p.y(), z}, target);
+  }
   return R::Ok(plan);
 }
 

@@ -18,6 +18,10 @@ struct ViewpointOptions {
   double min_sensor_height_m = 0.05;     ///< the arm does not go lower
   double fov_rad = 50.0 * M_PI / 180.0;  ///< the sensor's narrower field of view
   int min_object_points = 30;            ///< fewer returns than this: "no objects seen"
+  /// The arm holds the sensor at most this far from the table centre
+  /// (devices::Manipulator::kReachM): a side view that would stand farther
+  /// back is brought in along its line to just within it.
+  double max_reach_m = 1.2;
   bool IsValid(std::string* why) const;
 };
 
@@ -37,6 +41,9 @@ struct ViewpointPlan {
   SceneExtent extent;
   /// front, rear, left, right: world_T_sensor looking at the objects' centre.
   std::array<Eigen::Isometry3d, 4> sides;
+  /// Per side, how much nearer than the field of view asks it stands to keep
+  /// within the arm's reach (0: as planned); its view may cut off the far ends.
+  std::array<double, 4> brought_in_m{};
   static constexpr std::array<const char*, 4> kNames{"front", "rear", "left", "right"};
 };
 

@@ -81,16 +81,33 @@ std::optional<double> RangeHeightNear(const RangeImage& view, const Eigen::Vecto
 
 }  // namespace
 
+bool ScanOptions::IsValid(std::string* why) const {
+  std::string w;
+  auto bad = [&](const std::string& group) {
+    if (why) *why = group + w;
+    return false;
+  };
+  if (!volume.IsValid(&w)) return bad("volume: ");
+  if (!decompose.IsValid(&w)) return bad("decompose: ");
+  if (!top_steps.IsValid(&w)) return bad("");
+  if (!marks.IsValid(&w)) return bad("marks: ");
+  if (!(mark_on_top_margin_m >= 0)) {
+    w = "mark_on_top_margin_m must be >= 0";
+    return bad("");
+  }
+  return true;
+}
+
 Result<ScanOutput> ComputeScan(const ScanObservations& obs, const std::string& scene_name,
                                const ScanOptions& o) {
   using R = Result<ScanOutput>;
+  std::string why;
+  if (!o.IsValid(&why)) return R::Fail("scan: options: " + why);
   if (obs.views.empty()) return R::Fail("scan: no range image");
   std::vector<const RangeImage*> views;
   for (const auto& v : obs.views) views.push_back(&v);
   auto vol = carve::CarveVolume(views, o.volume);
   if (!vol.ok()) return R::Fail("scan: " + vol.error);
-  std::string why;
-  if (!o.top_steps.IsValid(&why)) return R::Fail("scan: " + why);
   auto parts = decompose::Decompose(*vol.value, o.volume.workspace_m, o.decompose);
   if (!parts.ok()) return R::Fail("scan: " + parts.error);
 

@@ -25,6 +25,8 @@ struct ScanOptions {
   observe::MarkOptions marks;
   double mark_on_top_margin_m =
       0.004;  ///< a mark may sit this far outside a top's hull (marks keep 6 mm from a child)
+  /// False with the offending option named (prefixed by its group) in `why`.
+  bool IsValid(std::string* why) const;
 };
 
 struct ScanObservations {

@@ -369,6 +369,18 @@ TEST(ExploreTest, BadOptionsAreRefusedByName) {
   const auto r = jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name, o);
   EXPECT_FALSE(r.ok());
   EXPECT_NE(r.error.find("push_budget_per_object"), std::string::npos) << r.error;
+  // Options of the parts it runs, named with their group.
+  jobs::ExploreJobOptions rail;
+  rail.classify.rail_direction_sigma_rad = 0;
+  const auto r2 =
+      jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name, rail);
+  EXPECT_NE(r2.error.find("classify: rail_direction_sigma_rad"), std::string::npos) << r2.error;
+  jobs::ExploreJobOptions marks;
+  marks.scan.scan.marks.max_area_ratio = 0.9;
+  const auto r3 =
+      jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name, marks);
+  EXPECT_NE(r3.error.find("scan: marks: min_area_ratio"), std::string::npos) << r3.error;
+  EXPECT_EQ(rig.robot_time_s(), 0.0);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include "server/jobs/scan_job.h"
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 
 #include <gtest/gtest.h>
@@ -346,6 +347,66 @@ TEST(ScanTest, AllInvalidRangeImagesFailWithAReason) {
   const auto out = Scan(rig, s.name);
   ASSERT_FALSE(out.ok());
   EXPECT_NE(out.error.find("no valid pixel"), std::string::npos) << out.error;
+}
+
+// Objects spread to the table's four corners: the side views the field of
+// view asks for stand 1.3 m from the table centre, beyond the arm's 1.2 m
+// (random-103 at 3x noise failed so: "sensor pose ... is out of reach"). They
+// are brought in to within reach, the progress says so, and every box is
+// still found where it is.
+TEST(ScanTest, ObjectsAtTheTableCornersAreScannedWithinTheArmsReach) {
+  scene::Scene s = scene::DefaultScene();
+  s.name = "corners";
+  s.objects.resize(4);
+  for (int i = 0; i < 4; ++i) {
+    scene::SceneObject& o = s.objects[i];
+    o.id = "box" + std::to_string(i);
+    o.on = scene::kFloorId;
+    o.shape = scene::Shape::Box(0.04, 0.04, 0.03 + 0.01 * i);
+    o.pose = {i % 2 ? 0.25 : -0.25, i / 2 ? 0.25 : -0.25, 0.3 * i};
+    o.mass = 0.2;
+    o.constraint = {};
+  }
+  devices::EmulatedRig rig(s);
+  std::vector<std::string> stages;
+  const auto out = RunScan({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name, {},
+                           [&](double, const std::string& stage) { stages.push_back(stage); });
+  ASSERT_TRUE(out.ok()) << out.error;
+  int brought_in = 0;
+  for (const auto& st : stages) brought_in += st.find("nearer to stay within") != std::string::npos;
+  EXPECT_GT(brought_in, 0);
+  const auto score = hv::testing::ScoreScan(s, rig.TruthForEvaluation(), *out.value);
+  std::printf("%s\n", score.Line(s.name).c_str());
+  ExpectEveryObjectFoundAndPlaced(score, s.name);
+}
+
+// Bad options are refused by name before the sensor moves: the robot has
+// spent no time.
+TEST(ScanTest, BadOptionsAreRefusedByNameBeforeAnyDeviceMoves) {
+  struct Case {
+    std::function<void(ScanJobOptions*)> spoil;
+    const char* named;
+  };
+  const Case cases[] = {
+      {[](ScanJobOptions* o) { o->scan.marks.min_peak_contrast_dn = 300; },
+       "marks: min_peak_contrast_dn"},
+      {[](ScanJobOptions* o) { o->scan.marks.min_area_ratio = 1.2; }, "marks: min_area_ratio"},
+      {[](ScanJobOptions* o) { o->scan.top_steps.min_step_m = 0; }, "top step min_step_m"},
+      {[](ScanJobOptions* o) { o->scan.decompose.min_object_voxels = 0; },
+       "decompose: min_object_voxels"},
+      {[](ScanJobOptions* o) { o->scan.mark_on_top_margin_m = -1; }, "mark_on_top_margin_m"},
+      {[](ScanJobOptions* o) { o->max_captures_per_view = 0; }, "max_captures_per_view"},
+  };
+  for (const Case& c : cases) {
+    scene::Scene s = scene::DefaultScene();
+    devices::EmulatedRig rig(s);
+    ScanJobOptions o;
+    c.spoil(&o);
+    const auto out = RunScan({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name, o);
+    ASSERT_FALSE(out.ok()) << c.named;
+    EXPECT_NE(out.error.find(c.named), std::string::npos) << out.error;
+    EXPECT_EQ(rig.robot_time_s(), 0.0) << c.named;
+  }
 }
 
 TEST(ScanTest, AFailingSensorIsReportedWithTheView) {
