@@ -406,7 +406,10 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         double slid = 0;
         for (const auto& d : CentroidOffsets(c.motions, shape.centroid))
           slid = std::max(slid, d.norm());
-        const double bounded = o.bounded_prior * std::max(0.0, 1.0 - slid / o.bound_range_m);
+        // Bayes over the two: P(slid this far | bounded) is the share of
+        // stops beyond it, P(... | free) is 1.
+        const double beyond = o.bounded_prior * std::max(0.0, 1.0 - slid / o.bound_range_m);
+        const double bounded = beyond / (beyond + 1.0 - o.bounded_prior);
         k.confidence *= 1.0 - bounded;
         break;
       }

@@ -107,9 +107,13 @@ struct ClassifyOptions {
   /// (random-8: 0.4 mm over 11.3 mm, 2.9 degrees, and it came out 2.9 off).
   double rail_direction_sigma_rad = 0.5 * M_PI / 180;
   /// A free slide does not exclude bounds beyond it (Fig. 9's priority 3):
-  /// with this prior share of bounded objects, their stops spread up to
-  /// `bound_range_m`, a slide of D leaves P(bounded) = prior * (1 - D / range).
-  double bounded_prior = 0.2;
+  /// with this prior share p of bounded among the objects that slide, their
+  /// stops spread evenly up to `bound_range_m`, a slide of D leaves
+  /// P(bounded) = p s / (p s + 1 - p), s = 1 - D / range. p is measured: 76
+  /// bounded of 246 free or bounded over 120 random scenes. (At 0.2, without
+  /// the normalisation, free verdicts called 0.90 to 0.95 were wrong 6 times
+  /// in 41 there: bounded objects that slid 15 mm inside their limits.)
+  double bounded_prior = 0.3;
   double doubtful_ratio = 0.3;  ///< a slower end: a stop (through the centroid), or a doubt
   double bound_range_m = 0.025;
   bool IsValid(std::string* why) const;

@@ -65,6 +65,28 @@ TEST(ClassifyTest, ATurnAndSlideIsFreeFromOnePush) {
   EXPECT_LT(short_slide.constraint.confidence, 0.9);
 }
 
+// How sure a free verdict is after one slide: bounds beyond the slide are not
+// excluded, as likely as their share of the objects that slide (the prior,
+// measured over the random scenes) times the share of stops beyond it.
+TEST(ClassifyTest, AFreeSlideLeavesBoundsBeyondItAsLikelyAsTheirShare) {
+  std::mt19937_64 rng(3);
+  const ClassifyOptions o = Options();
+  for (const double slid : {0.005, 0.015, 0.025, 0.035}) {
+    const Eigen::Vector2d c(0.1, 0.05);
+    const auto v = ClassifyByModelSelection(
+        {Observe(AboutPoint(0.12, c, {slid, 0.0}), {1, 0}, &rng)}, Box(c), o);
+    ASSERT_EQ(v.constraint.type, ConstraintType::kFree) << slid;
+    const double beyond = o.bounded_prior * std::max(0.0, 1.0 - slid / o.bound_range_m);
+    const double bounded = beyond / (beyond + 1.0 - o.bounded_prior);
+    EXPECT_NEAR(v.constraint.confidence, 1.0 - bounded, 0.01) << slid;
+  }
+  // 15 mm, half way to the farthest bounds: about one in seven would be bounded.
+  const auto mid = ClassifyByModelSelection(
+      {Observe(AboutPoint(0.12, {0.1, 0.05}, {0.015, 0.0}), {1, 0}, &rng)}, Box(), o);
+  EXPECT_LT(mid.constraint.confidence, 0.9);
+  EXPECT_GT(mid.constraint.confidence, 0.8);
+}
+
 TEST(ClassifyTest, TurningAboutItsCentroidIsAnAxisWithItsCentre) {
   std::mt19937_64 rng(2);
   const Eigen::Vector2d c(0.1, 0.05);
