@@ -28,14 +28,6 @@ double PointRectangleSignedDistance(const Footprint& rect, const Eigen::Vector2d
   return outside.norm() + std::min(std::max(q.x(), q.y()), 0.0);
 }
 
-double PointSegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
-                            const Eigen::Vector2d& b) {
-  const Eigen::Vector2d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - p).norm();
-}
-
 double RectangleRectangle(const Footprint& a, const Footprint& b) {
   const Polygon2 pa = a.Outline(), pb = b.Outline();
   // Separating axis theorem over the four face normals gives the exact
@@ -66,7 +58,8 @@ double RectangleRectangle(const Footprint& a, const Footprint& b) {
     const Polygon2& edges = k == 0 ? pb : pa;
     for (const auto& v : verts) {
       for (std::size_t i = 0; i < edges.size(); ++i) {
-        best = std::min(best, PointSegmentDistance(v, edges[i], edges[(i + 1) % edges.size()]));
+        best = std::min(best,
+                        (ClosestOnSegment(v, edges[i], edges[(i + 1) % edges.size()]) - v).norm());
       }
     }
   }
@@ -173,6 +166,22 @@ bool PolygonContains(const Polygon2& polygon, const Eigen::Vector2d& p) {
     }
   }
   return inside;
+}
+
+Eigen::Vector2d ClosestOnSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                                 const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return a + t * ab;
+}
+
+double DistanceToOutline(const Polygon2& polygon, const Eigen::Vector2d& p) {
+  double best = INFINITY;
+  for (std::size_t i = 0; i < polygon.size(); ++i)
+    best = std::min(
+        best, (ClosestOnSegment(p, polygon[i], polygon[(i + 1) % polygon.size()]) - p).norm());
+  return best;
 }
 
 }  // namespace hv

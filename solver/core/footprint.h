@@ -50,4 +50,12 @@ Eigen::Vector2d PolygonCentroid(const Polygon2& polygon);
 /// Even-odd point-in-polygon test for a simple polygon.
 bool PolygonContains(const Polygon2& polygon, const Eigen::Vector2d& p);
 
+/// The point of segment ab nearest to `p` (a, when the segment is a point).
+Eigen::Vector2d ClosestOnSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                                 const Eigen::Vector2d& b);
+
+/// Distance from `p` to the polygon's outline, whether `p` is inside or out
+/// (+inf for an empty polygon).
+double DistanceToOutline(const Polygon2& polygon, const Eigen::Vector2d& p);
+
 }  // namespace hv

@@ -22,17 +22,6 @@ double RobustSigma(const std::vector<double>& v) {
   return 1.4826 * Median(dev);
 }
 
-double DistanceToOutline(const Polygon2& poly, const Eigen::Vector2d& p) {
-  double best = INFINITY;
-  for (std::size_t i = 0; i < poly.size(); ++i) {
-    const Eigen::Vector2d& a = poly[i];
-    const Eigen::Vector2d ab = poly[(i + 1) % poly.size()] - a;
-    const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-18), 0.0, 1.0);
-    best = std::min(best, (a + t * ab - p).norm());
-  }
-  return best;
-}
-
 struct Line {
   Eigen::Vector2d normal = Eigen::Vector2d::Zero();  // towards the higher level
   double offset = 0;

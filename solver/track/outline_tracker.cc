@@ -12,16 +12,7 @@ namespace {
 using Points = std::vector<Eigen::Vector2d>;
 
 double DistanceToPolygon(const Polygon2& poly, const Eigen::Vector2d& p) {
-  if (PolygonContains(poly, p)) return 0.0;
-  double best = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < poly.size(); ++i) {
-    const Eigen::Vector2d a = poly[i], b = poly[(i + 1) % poly.size()];
-    const Eigen::Vector2d ab = b - a;
-    const double t =
-        std::clamp(ab.squaredNorm() > 0 ? (p - a).dot(ab) / ab.squaredNorm() : 0.0, 0.0, 1.0);
-    best = std::min(best, (a + t * ab - p).norm());
-  }
-  return best;
+  return PolygonContains(poly, p) ? 0.0 : DistanceToOutline(poly, p);
 }
 
 struct IcpResult {

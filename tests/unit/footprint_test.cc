@@ -102,6 +102,25 @@ TEST(FootprintTest, SeparatedGapMatchesSampledBoundaryDistance) {
   EXPECT_GT(checked, 25);
 }
 
+TEST(FootprintTest, DistanceToOutlineIsTheRectanglesUnsignedDistance) {
+  // Inside or out, the distance to a turned rectangle's outline is |q| past
+  // the corner or the nearer face's, in the rectangle's own frame.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> pos(-0.2, 0.2), size(0.005, 0.1), angle(-M_PI, M_PI);
+  for (int i = 0; i < kSamples; ++i) {
+    const Footprint r =
+        Footprint::Rectangle({pos(rng), pos(rng)}, angle(rng), {size(rng), size(rng)});
+    const Eigen::Vector2d p(pos(rng), pos(rng));
+    const Eigen::Vector2d q =
+        (Eigen::Rotation2Dd(-r.yaw) * (p - r.center)).cwiseAbs() - r.half_extents;
+    const double expected = q.maxCoeff() > 0 ? q.cwiseMax(0.0).norm() : -q.maxCoeff();
+    EXPECT_NEAR(DistanceToOutline(r.Outline(), p), expected, kExactTolM);
+  }
+  EXPECT_EQ(DistanceToOutline({}, {0, 0}), INFINITY);
+  // A degenerate edge (a repeated vertex) is its point.
+  EXPECT_NEAR(DistanceToOutline({{0, 0}, {0, 0}}, {0.003, 0.004}), 0.005, kExactTolM);
+}
+
 TEST(FootprintTest, FaceToFaceBlocksTouch) {
   // The two-blocks scene: 60 mm cubes centred at x = -0.03 and x = 0.03.
   const Footprint left = Footprint::Rectangle({-0.03, 0.0}, 0.0, {0.03, 0.03});
