@@ -759,6 +759,13 @@ struct Exploration::Impl {
       obs.turn_seen = !outline_turn_unknown.count(id) && !carrier_turn_assumed;
       obs.carrier_turn_assumed = carrier_turn_assumed;
       obs.carrier_still_confidence = carrier_still_confidence;
+      if (par != model::kFloorId && par_motion) {
+        const model::Node* n = m.FindNode(id);
+        if (n) {
+          const Eigen::Vector2d c = n->centroid.head<2>();
+          obs.carrier_moved_m = (motion::Apply(*par_motion, c) - c).norm();
+        }
+      }
       obs.extra_sigma_m = std::hypot(outline_sigma.count(id) ? outline_sigma[id] : 0.0,
                                      outline_sigma.count(par) ? outline_sigma[par] : 0.0);
       obs.outline_tracked = outline_sigma.count(id) || outline_sigma.count(par);

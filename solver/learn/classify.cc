@@ -431,6 +431,15 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         for (std::size_t j = i + 1; j < stops.size(); ++j)
           opposite = opposite || stops[i]->direction.dot(stops[j]->direction) < -0.5;
       k.reason = "bounded: limits are the offsets seen so far";
+      if (std::all_of(
+              stops.begin(), stops.end(),
+              [&](const PushObservation* p) { return p->carrier_moved_m > o.dragged_carrier_m; }) &&
+          k.confidence > o.dragged_stop_confidence) {
+        k.confidence = o.dragged_stop_confidence;
+        *k.reason +=
+            "; stopped only relative to a carrier that moved with it: a free child drags its "
+            "carrier too";
+      }
       if (!opposite && u.size() < 3) {
         v.settled = false;
         v.next = NextPush::kBoundedSide;
@@ -500,6 +509,9 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (!(bounded_prior >= 0 && bounded_prior < 1)) return bad("bounded_prior must be in [0, 1)");
   if (!(bound_range_m > 0)) return bad("bound_range_m must be > 0");
   if (!(doubtful_ratio > 0 && doubtful_ratio < 1)) return bad("doubtful_ratio must be in (0, 1)");
+  if (!(dragged_carrier_m >= 0)) return bad("dragged_carrier_m must be >= 0");
+  if (!(dragged_stop_confidence >= 0 && dragged_stop_confidence <= 1))
+    return bad("dragged_stop_confidence must be in [0, 1]");
   return true;
 }
 

@@ -65,6 +65,10 @@ struct PushObservation {
   /// taken as none, because its own pushes never moved it: the verdict is no
   /// surer than that carrier's `fixed` (nullopt: the carrier's motion was seen).
   std::optional<double> carrier_still_confidence;
+  /// How far its carrier moved at the child's centroid during the push (0 on
+  /// the floor): a child pushed through its centroid drags its carrier along
+  /// by friction, so a stop relative to a carrier that went too is weaker.
+  double carrier_moved_m = 0.0;
   /// How far the point it turned about wandered between the frames of the
   /// push (measured in the world, for objects on the floor); nullopt when
   /// not measured.
@@ -116,6 +120,14 @@ struct ClassifyOptions {
   double bounded_prior = 0.3;
   double doubtful_ratio = 0.3;  ///< a slower end: a stop (through the centroid), or a doubt
   double bound_range_m = 0.025;
+  /// A stop seen only relative to a carrier that moved more than
+  /// `dragged_carrier_m` with it is a bound no surer than this. A free child
+  /// pushed through its centroid can drag its free carrier by friction and
+  /// keep up only a fifth of the finger relative to it (random-90 obj7).
+  /// Measured over 120 random scenes: such stops were true bounds 11 of 12
+  /// times at 1x noise, 18 of 20 at 3x.
+  double dragged_carrier_m = 0.003;
+  double dragged_stop_confidence = 0.85;
   bool IsValid(std::string* why) const;
 };
 

@@ -255,6 +255,46 @@ TEST(ClassifyTest, APushThroughTheCentroidThatTheChildDidNotKeepUpWithIsABound) 
   EXPECT_TRUE(free.settled);
 }
 
+TEST(ClassifyTest, AStopRelativeToACarrierThatMovedWithItIsABoundOnlyLikely) {
+  // random-90 obj7: a free child pushed through its centroid dragged its free
+  // carrier along by friction and kept up with only a fifth of the finger
+  // relative to it. Such stops were bounds 29 times in 32 over 120 scenes.
+  std::mt19937_64 rng(14);
+  // A push with a moment turned and slid it: free, or bounded.
+  PushObservation turned = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.004, 0}), {1, 0}, &rng);
+  turned.end_speed_ratio = 0.2;
+  turned.finger_travel_m = 0.04;
+  turned.carrier_moved_m = 0.01;
+  auto stop = [&](double direction, double carrier_moved_m) {
+    model::Motion2 slide;
+    slide.t = {direction * 0.004, 0};
+    PushObservation p = Observe(slide, {direction, 0}, &rng);
+    p.through_centroid = true;
+    p.end_speed_ratio = 0.2;
+    p.finger_travel_m = 0.04;
+    p.carrier_moved_m = carrier_moved_m;
+    return p;
+  };
+  const auto dragged =
+      ClassifyByModelSelection({turned, stop(1, 0.02), stop(-1, 0.02)}, Box(), Options());
+  EXPECT_EQ(dragged.constraint.type, ConstraintType::kBounded);
+  EXPECT_TRUE(dragged.settled);
+  EXPECT_LE(dragged.constraint.confidence, Options().dragged_stop_confidence);
+  ASSERT_TRUE(dragged.constraint.reason);
+  EXPECT_NE(dragged.constraint.reason->find("carrier that moved with it"), std::string::npos)
+      << *dragged.constraint.reason;
+  EXPECT_LT(Options().dragged_stop_confidence, 0.9);  // never counted as confident
+  // One stop against a carrier that stayed put is a bound for sure.
+  const auto held =
+      ClassifyByModelSelection({turned, stop(1, 0.02), stop(-1, 0.0)}, Box(), Options());
+  EXPECT_EQ(held.constraint.type, ConstraintType::kBounded);
+  EXPECT_GT(held.constraint.confidence, 0.95);
+  // A carrier that crept by less than the threshold changes nothing.
+  const auto crept =
+      ClassifyByModelSelection({turned, stop(1, 0.001), stop(-1, 0.001)}, Box(), Options());
+  EXPECT_GT(crept.constraint.confidence, 0.95);
+}
+
 TEST(ClassifyTest, AChildOfAnUnseenCarrierTakenAsStillIsNoSurerThanThatCarriersFixed) {
   std::mt19937_64 rng(12);
   auto obs = Observe(AboutPoint(0.15, {0.13, 0.07}, {0.03, 0.004}), {1, 0}, &rng);
@@ -372,6 +412,11 @@ TEST(ClassifyTest, BadOptionsAreNamed) {
   o.sigma_m = 0;
   EXPECT_NE(ClassifyByModelSelection({}, Box(), o).constraint.reason->find("sigma_m"),
             std::string::npos);
+  o = ClassifyOptions{};
+  o.dragged_stop_confidence = 1.5;
+  EXPECT_NE(
+      ClassifyByModelSelection({}, Box(), o).constraint.reason->find("dragged_stop_confidence"),
+      std::string::npos);
 }
 
 // --- Planning --------------------------------------------------------------
