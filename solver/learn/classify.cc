@@ -510,6 +510,9 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (!(bound_range_m > 0)) return bad("bound_range_m must be > 0");
   if (!(doubtful_ratio > 0 && doubtful_ratio < 1)) return bad("doubtful_ratio must be in (0, 1)");
   if (!(dragged_carrier_m >= 0)) return bad("dragged_carrier_m must be >= 0");
+  if (!(max_rigid_misfit > 1)) return bad("max_rigid_misfit must be > 1");
+  if (!(non_rigid_confidence >= 0 && non_rigid_confidence <= 1))
+    return bad("non_rigid_confidence must be in [0, 1]");
   if (!(dragged_stop_confidence >= 0 && dragged_stop_confidence <= 1))
     return bad("dragged_stop_confidence must be in [0, 1]");
   return true;
@@ -563,6 +566,16 @@ Verdict ClassifyByModelSelection(const std::vector<PushObservation>& pushes,
   }
   Verdict v = Settle(c, u, shape, o);
   v.bic = bic;
+  const double misfit = f.chi2[kFreeM] / std::max(1, f.n - f.k[kFreeM]);
+  if (misfit > o.max_rigid_misfit && v.constraint.confidence > o.non_rigid_confidence) {
+    v.constraint.confidence = o.non_rigid_confidence;
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "its marks did not move as one rigid body (chi-square %.0f per degree of "
+                  "freedom of the free fit): it may be two objects",
+                  misfit);
+    v.constraint.reason = (v.constraint.reason ? *v.constraint.reason + "; " : std::string()) + buf;
+  }
   return v;
 }
 

@@ -128,6 +128,15 @@ struct ClassifyOptions {
   /// times at 1x noise, 18 of 20 at 3x.
   double dragged_carrier_m = 0.003;
   double dragged_stop_confidence = 0.85;
+  /// Marks that no rigid motion per push explains (the free fit's chi-square
+  /// per degree of freedom above `max_rigid_misfit`) are not one body: most
+  /// often two objects the scan took as one, with too few marks on one of
+  /// them to split it (random-103: an axis and a free box, called bounded at
+  /// 1.00). The verdict is then no surer than `non_rigid_confidence`: over
+  /// 120 random scenes at 1x and 3x noise, 19 of the 21 verdicts above it
+  /// were right, and the 2 wrong ones were at 1.00.
+  double max_rigid_misfit = 10.0;
+  double non_rigid_confidence = 0.85;
   bool IsValid(std::string* why) const;
 };
 

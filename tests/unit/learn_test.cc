@@ -295,6 +295,25 @@ TEST(ClassifyTest, AStopRelativeToACarrierThatMovedWithItIsABoundOnlyLikely) {
   EXPECT_GT(crept.constraint.confidence, 0.95);
 }
 
+TEST(ClassifyTest, MarksThatNoRigidMotionExplainsMakeNoConfidentVerdict) {
+  // random-103: the scan took an axis and a free box beside it as one, and
+  // only one of the marks was on the box, too few to split it off. Whatever
+  // class fits best, the marks say the node is not one body.
+  std::mt19937_64 rng(15);
+  auto obs = Observe(AboutPoint(0.15, {0.13, 0.07}, {0.03, 0.004}), {1, 0}, &rng);
+  const auto rigid = ClassifyByModelSelection({obs}, Box(), Options());
+  ASSERT_EQ(rigid.constraint.type, ConstraintType::kFree);
+  EXPECT_GT(rigid.constraint.confidence, 0.95);
+  obs.before.push_back({0.16, 0.05});  // a fifth mark, on a body that went its own way
+  obs.after.push_back({0.163, 0.052});
+  const auto two = ClassifyByModelSelection({obs}, Box(), Options());
+  EXPECT_LE(two.constraint.confidence, Options().non_rigid_confidence);
+  ASSERT_TRUE(two.constraint.reason);
+  EXPECT_NE(two.constraint.reason->find("not move as one rigid body"), std::string::npos)
+      << *two.constraint.reason;
+  EXPECT_LT(Options().non_rigid_confidence, 0.9);  // never counted as confident
+}
+
 TEST(ClassifyTest, AChildOfAnUnseenCarrierTakenAsStillIsNoSurerThanThatCarriersFixed) {
   std::mt19937_64 rng(12);
   auto obs = Observe(AboutPoint(0.15, {0.13, 0.07}, {0.03, 0.004}), {1, 0}, &rng);
