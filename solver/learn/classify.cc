@@ -382,7 +382,12 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         const PushObservation* p = u[i];
         const double ratio =
             p->through_centroid ? std::min(p->end_speed_ratio, kept_up(i)) : p->end_speed_ratio;
-        if (p->blocked || (p->through_centroid && ratio < o.doubtful_ratio)) {
+        // A free object that turns under the finger keeps some speed (see
+        // ClassifyOptions::stall_ratio): a push with a moment that all but
+        // stopped met a bound, and needs no push through the centroid to say so.
+        const bool stalled =
+            !p->through_centroid && !p->outline_tracked && p->end_speed_ratio < o.stall_ratio;
+        if (p->blocked || (p->through_centroid && ratio < o.doubtful_ratio) || stalled) {
           stops.push_back(p);
           if (doubt && p->direction.dot(doubt->direction) > 0.7) doubt = nullptr;
         } else if (!p->through_centroid && p->end_speed_ratio < o.doubtful_ratio) {
@@ -509,6 +514,8 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (!(bounded_prior >= 0 && bounded_prior < 1)) return bad("bounded_prior must be in [0, 1)");
   if (!(bound_range_m > 0)) return bad("bound_range_m must be > 0");
   if (!(doubtful_ratio > 0 && doubtful_ratio < 1)) return bad("doubtful_ratio must be in (0, 1)");
+  if (!(stall_ratio >= 0 && stall_ratio <= doubtful_ratio))
+    return bad("stall_ratio must be in [0, doubtful_ratio]");
   if (!(dragged_carrier_m >= 0)) return bad("dragged_carrier_m must be >= 0");
   if (!(max_rigid_misfit > 1)) return bad("max_rigid_misfit must be > 1");
   if (!(non_rigid_confidence >= 0 && non_rigid_confidence <= 1))

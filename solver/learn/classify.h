@@ -119,6 +119,16 @@ struct ClassifyOptions {
   /// in 41 there: bounded objects that slid 15 mm inside their limits.)
   double bounded_prior = 0.3;
   double doubtful_ratio = 0.3;  ///< a slower end: a stop (through the centroid), or a doubt
+  /// A push with a moment whose end was slower than this met a bound. A free
+  /// object pushed quasi-statically at an arm a from its centroid turns about
+  /// a point c^2 / a beyond it (c: its largest friction moment over its
+  /// largest friction force, about 0.38 L for a uniform square of side L), so
+  /// its centroid keeps c^2 / (a^2 + c^2) of the contact's speed: about 0.2
+  /// for a square pushed at a corner, less where the finger slides along a
+  /// face. Measured over 120 random scenes at 1x noise: of the pushes with a
+  /// moment that slowed below `doubtful_ratio`, no free object's ended below
+  /// 5%, and 16 of 41 bounded objects' did.
+  double stall_ratio = 0.05;
   double bound_range_m = 0.025;
   /// A stop seen only relative to a carrier that moved more than
   /// `dragged_carrier_m` with it is a bound no surer than this. A free child

@@ -196,7 +196,7 @@ TEST(ClassifyTest, AStallWithAMomentIsCheckedThroughTheCentroidBeforeItCountsAsA
   // along its side: the end is slow, bounded or not.
   std::mt19937_64 rng(6);
   PushObservation turned = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.01, 0}), {1, 0}, &rng);
-  turned.end_speed_ratio = 0.05;
+  turned.end_speed_ratio = 0.15;
   const auto doubt = ClassifyByModelSelection({turned}, Box(), Options());
   EXPECT_EQ(doubt.constraint.type, ConstraintType::kFree);
   EXPECT_FALSE(doubt.settled);
@@ -223,6 +223,35 @@ TEST(ClassifyTest, AStallWithAMomentIsCheckedThroughTheCentroidBeforeItCountsAsA
   const auto free = ClassifyByModelSelection({turned, went_on}, Box(), Options());
   EXPECT_EQ(free.constraint.type, ConstraintType::kFree);
   EXPECT_TRUE(free.settled);
+}
+
+TEST(ClassifyTest, APushWithAMomentThatAllButStoppedMetABound) {
+  // A free object turning under the finger keeps a few tenths of its speed;
+  // one whose centroid nearly stopped was held.
+  std::mt19937_64 rng(17);
+  PushObservation held = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.01, 0}), {1, 0}, &rng);
+  held.end_speed_ratio = 0.02;
+  const auto v = ClassifyByModelSelection({held}, Box(), Options());
+  EXPECT_EQ(v.constraint.type, ConstraintType::kBounded);
+  EXPECT_FALSE(v.settled);
+  EXPECT_EQ(v.next, NextPush::kBoundedSide);
+  EXPECT_LT(v.next_direction.x(), -0.99);  // its other side is next
+  // Followed by its outline, the end speed is the contact's, not the
+  // centroid's: no such conclusion.
+  held.outline_tracked = true;
+  EXPECT_EQ(ClassifyByModelSelection({held}, Box(), Options()).constraint.type,
+            ConstraintType::kFree);
+  // Off, it is checked through the centroid as any slowdown is.
+  ClassifyOptions no_stall = Options();
+  no_stall.stall_ratio = 0;
+  held.outline_tracked = false;
+  const auto doubt = ClassifyByModelSelection({held}, Box(), no_stall);
+  EXPECT_EQ(doubt.constraint.type, ConstraintType::kFree);
+  EXPECT_GT(doubt.next_direction.x(), 0.99);
+  no_stall.stall_ratio = 0.5;  // above doubtful_ratio
+  EXPECT_NE(
+      ClassifyByModelSelection({held}, Box(), no_stall).constraint.reason->find("stall_ratio"),
+      std::string::npos);
 }
 
 TEST(ClassifyTest, APushThroughTheCentroidThatTheChildDidNotKeepUpWithIsABound) {
