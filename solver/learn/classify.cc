@@ -251,6 +251,8 @@ struct Classified {
   std::vector<model::Motion2> motions;  // per usable push
   Eigen::Vector2d rail_dir{1, 0};
   Eigen::Vector2d axis_center = Eigen::Vector2d::Zero();
+  /// The free fit's chi-square per degree of freedom (0: not fitted).
+  double misfit = 0;
 };
 
 Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*>& u,
@@ -463,7 +465,8 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
 
 // A verdict that took a round carrier's unseen turn as none is a guess, one
 // that rests on an outline's motion is coarse, and one that took an unseen
-// carrier as still is no surer than its `fixed`.
+// carrier as still is no surer than its `fixed`; marks that no rigid motion
+// explains may be two objects.
 Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u,
                const ChildShape& shape, const ClassifyOptions& o) {
   Verdict v = SettleSeen(c, u, shape, o);
@@ -488,6 +491,14 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
   if (k.confidence > still)
     cap(still,
         "its carrier's motion was not seen: taken as none, as its own pushes never moved it");
+  if (k.confidence > o.non_rigid_confidence && c.misfit > o.max_rigid_misfit) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "its marks did not move as one rigid body (chi-square %.0f per degree of "
+                  "freedom of the free fit): it may be two objects",
+                  c.misfit);
+    cap(o.non_rigid_confidence, buf);
+  }
   return v;
 }
 
@@ -571,18 +582,9 @@ Verdict ClassifyByModelSelection(const std::vector<PushObservation>& pushes,
     }
     c.motions.push_back(m);
   }
+  c.misfit = f.chi2[kFreeM] / std::max(1, f.n - f.k[kFreeM]);
   Verdict v = Settle(c, u, shape, o);
   v.bic = bic;
-  const double misfit = f.chi2[kFreeM] / std::max(1, f.n - f.k[kFreeM]);
-  if (misfit > o.max_rigid_misfit && v.constraint.confidence > o.non_rigid_confidence) {
-    v.constraint.confidence = o.non_rigid_confidence;
-    char buf[200];
-    std::snprintf(buf, sizeof buf,
-                  "its marks did not move as one rigid body (chi-square %.0f per degree of "
-                  "freedom of the free fit): it may be two objects",
-                  misfit);
-    v.constraint.reason = (v.constraint.reason ? *v.constraint.reason + "; " : std::string()) + buf;
-  }
   return v;
 }
 
