@@ -122,6 +122,15 @@ std::optional<double> FrictionFromWork(const devices::PushRecord& r, const track
   return work / mean_path;
 }
 
+// The motion of a pushed body over the last stretch of the contact.
+struct EndOfContact {
+  double speed_ratio = 1.0;  ///< centroid speed over the finger's
+  double turn_per_m = 0.0;   ///< radians turned per metre of finger travel
+  /// The cosine between the finger's way and the line from the finger to the
+  /// centroid at the end (world); nullopt: the finger did not move.
+  std::optional<double> contact_cos;
+};
+
 // How fast the body's centroid (tracked through the frames) moved against the
 // finger over the last `window_m` (or more) of finger travel before the
 // contact ended: a free object keeps up with the finger to the end, a bounded
@@ -129,11 +138,14 @@ std::optional<double> FrictionFromWork(const devices::PushRecord& r, const track
 // pushed near a corner first turns about a point near its centroid.) Relative
 // to its carrier when the carrier was tracked: a bounded object at its stop
 // drags a free carrier along, and only relative to it does it stand still.
-std::optional<double> EndSpeedRatio(const devices::PushRecord& r,
-                                    const std::vector<CameraFrame>& frames,
-                                    const track::BodyTrack& body, const track::BodyTrack* carrier,
-                                    const Eigen::Vector2d& centroid, double speed,
-                                    double window_m = 0.01) {
+// Its turn over the same stretch tells a free body's turning away from a
+// bound's hold (ClassifyOptions::free_turn_radius_ratio).
+std::optional<EndOfContact> MeasureEndOfContact(const devices::PushRecord& r,
+                                                const std::vector<CameraFrame>& frames,
+                                                const track::BodyTrack& body,
+                                                const track::BodyTrack* carrier,
+                                                const Eigen::Vector2d& centroid, double speed,
+                                                double window_m = 0.01) {
   double t0 = -1, t1 = -1;
   for (const auto& s : r.path) {
     if (s.force_n <= 0) continue;
@@ -142,10 +154,9 @@ std::optional<double> EndSpeedRatio(const devices::PushRecord& r,
   }
   if (t0 < 0 || body.path.size() != frames.size()) return std::nullopt;
   if (carrier && carrier->path.size() != frames.size()) carrier = nullptr;
-  auto at = [&](int f) {
-    const Motion2 m =
-        carrier ? motion::Compose(motion::Inverse(carrier->path[f]), body.path[f]) : body.path[f];
-    return motion::Apply(m, centroid);
+  auto relative = [&](int f) {
+    return carrier ? motion::Compose(motion::Inverse(carrier->path[f]), body.path[f])
+                   : body.path[f];
   };
   int b = -1;  // the last frame in contact
   for (std::size_t f = 0; f < frames.size(); ++f)
@@ -153,7 +164,23 @@ std::optional<double> EndSpeedRatio(const devices::PushRecord& r,
   for (int a = b - 1; a >= 0 && frames[a].t_s >= t0; --a) {
     const double finger = speed * (frames[b].t_s - frames[a].t_s);
     if (finger < window_m) continue;
-    return (at(b) - at(a)).norm() / finger;
+    const Motion2 mb = relative(b), ma = relative(a);
+    EndOfContact e;
+    e.speed_ratio = (motion::Apply(mb, centroid) - motion::Apply(ma, centroid)).norm() / finger;
+    e.turn_per_m = std::abs(std::remainder(mb.theta - ma.theta, 2 * M_PI)) / finger;
+    // Where the finger then pushed: a free disk's centroid follows the normal
+    // at the contact, the line from the finger's centre to the disk's.
+    Eigen::Vector2d first = Eigen::Vector2d::Zero(), last = first;
+    bool touched = false;
+    for (const auto& sm : r.path) {
+      if (sm.force_n <= 0 || sm.t_s > frames[b].t_s) continue;
+      if (!touched) first = sm.finger.head<2>(), touched = true;
+      last = sm.finger.head<2>();
+    }
+    const Eigen::Vector2d normal = motion::Apply(body.path[b], centroid) - last;
+    if ((last - first).norm() > 0 && normal.norm() > 0)
+      e.contact_cos = (last - first).normalized().dot(normal.normalized());
+    return e;
   }
   return std::nullopt;
 }
@@ -701,9 +728,11 @@ struct Exploration::Impl {
           const track::BodyTrack* carrier = nullptr;
           for (const auto& pt : log.tracks.bodies)
             if (pt.id == par && !pt.path.empty() && pt.frames_coasted == 0) carrier = &pt;
-          if (auto ratio = EndSpeedRatio(*pushed.value, frames, bt, carrier, n->centroid.head<2>(),
-                                         o.push_speed_m_s)) {
-            obs.end_speed_ratio = *ratio;
+          if (auto end = MeasureEndOfContact(*pushed.value, frames, bt, carrier,
+                                             n->centroid.head<2>(), o.push_speed_m_s)) {
+            obs.end_speed_ratio = end->speed_ratio;
+            obs.end_turn_per_m = end->turn_per_m;
+            obs.end_contact_cos = end->contact_cos;
           }
           friction_from_work = FrictionFromWork(*pushed.value, bt, n->footprint);
           // On the floor only: relative to a carrier whose per-frame turn
@@ -864,6 +893,7 @@ struct Exploration::Impl {
       shape.centroid = motion::Apply(motion::Inverse(par_now), n->centroid.head<2>());
       shape.round = learn::IsRound(n->footprint);
       shape.top_seen = n->markers.size() >= 2;
+      shape.friction_radius_m = MeanDistanceFromCentroid(n->footprint);
       learn::ClassifyOptions co = o.classify;
       co.sigma_m = sigma_res;
       as.verdict = paper ? learn::ClassifyPaper(as.observations, shape, co)

@@ -155,6 +155,25 @@ Eigen::Vector2d PolygonCentroid(const Polygon2& p) {
   return c / (3 * a);
 }
 
+double MeanDistanceFromCentroid(const Polygon2& polygon) {
+  if (polygon.size() < 3 || std::abs(SignedArea(polygon)) <= 0) return 0.0;
+  const Eigen::Vector2d c = PolygonCentroid(polygon);
+  Eigen::Vector2d lo = polygon.front(), hi = polygon.front();
+  for (const auto& v : polygon) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  constexpr int kGrid = 64;
+  const Eigen::Vector2d cell = (hi - lo) / kGrid;
+  double sum = 0.0;
+  int inside = 0;
+  for (int i = 0; i < kGrid; ++i)
+    for (int j = 0; j < kGrid; ++j) {
+      const Eigen::Vector2d x = lo + Eigen::Vector2d((i + 0.5) * cell.x(), (j + 0.5) * cell.y());
+      if (!PolygonContains(polygon, x)) continue;
+      sum += (x - c).norm();
+      ++inside;
+    }
+  return inside ? sum / inside : 0.0;
+}
+
 bool PolygonContains(const Polygon2& polygon, const Eigen::Vector2d& p) {
   bool inside = false;
   for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {

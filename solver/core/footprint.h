@@ -47,6 +47,12 @@ double SignedArea(const Polygon2& polygon);
 /// The area centroid of a polygon (the vertex mean for a degenerate one).
 Eigen::Vector2d PolygonCentroid(const Polygon2& polygon);
 
+/// The mean distance of a polygon's area from its area centroid, in metres (0
+/// for a degenerate polygon): under uniform pressure, the body's largest
+/// friction moment over its largest friction force. Sampled on a 64 x 64 grid
+/// over its bounding box (within 1% for a box or a disk).
+double MeanDistanceFromCentroid(const Polygon2& polygon);
+
 /// Even-odd point-in-polygon test for a simple polygon.
 bool PolygonContains(const Polygon2& polygon, const Eigen::Vector2d& p);
 

@@ -235,6 +235,24 @@ Fits FitAll(const std::vector<const PushObservation*>& u, const ChildShape& shap
 
 // Where the child's centroid was after each usable push, relative to where it
 // is now (the last), going back through each push's motion.
+// Whether a push with a moment that slowed down ended the way a free body
+// turns away under the finger (ClassifyOptions::free_turn_radius_ratio).
+bool TurnedAwayFreely(const PushObservation& p, const ChildShape& shape, const ClassifyOptions& o) {
+  // An outline's end speed is the contact point's and its turn is not known
+  // frame by frame; a covered footprint's friction radius is a guess.
+  if (!(o.free_turn_radius_ratio > 0) || p.outline_tracked || !p.turn_seen || !shape.top_seen ||
+      !(shape.friction_radius_m > 0) || !(p.end_turn_per_m >= o.min_end_turn_per_m))
+    return false;
+  const double s = std::clamp(p.end_speed_ratio, 0.0, 1.0);
+  // Only the finger's friction turns a disk, held or not; a free one's
+  // centroid follows the normal at the contact, a held one's stays put.
+  if (shape.round &&
+      !(p.end_contact_cos && s >= o.round_follow_ratio * std::max(0.0, *p.end_contact_cos)))
+    return false;
+  return std::sqrt(s * (1 - s)) / p.end_turn_per_m >
+         o.free_turn_radius_ratio * shape.friction_radius_m;
+}
+
 std::vector<Eigen::Vector2d> CentroidOffsets(const std::vector<model::Motion2>& motions,
                                              const Eigen::Vector2d& now) {
   std::vector<Eigen::Vector2d> at(motions.size() + 1);
@@ -380,6 +398,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
       };
       std::vector<const PushObservation*> stops;
       const PushObservation* doubt = nullptr;
+      const PushObservation* turned_away = nullptr;  // slowed, but as a free body turns
       for (std::size_t i = 0; i < u.size(); ++i) {
         const PushObservation* p = u[i];
         const double ratio =
@@ -393,7 +412,10 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
           stops.push_back(p);
           if (doubt && p->direction.dot(doubt->direction) > 0.7) doubt = nullptr;
         } else if (!p->through_centroid && p->end_speed_ratio < o.doubtful_ratio) {
-          doubt = p;
+          if (TurnedAwayFreely(*p, shape, o))
+            turned_away = p;
+          else
+            doubt = p;
         } else if (p->through_centroid && doubt && p->direction.dot(doubt->direction) > 0.7) {
           doubt = nullptr;  // it went on freely where it had slowed
         }
@@ -418,6 +440,11 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         const double beyond = o.bounded_prior * std::max(0.0, 1.0 - slid / o.bound_range_m);
         const double bounded = beyond / (beyond + 1.0 - o.bounded_prior);
         k.confidence *= 1.0 - bounded;
+        if (turned_away)
+          k.reason = (k.reason ? *k.reason + "; " : std::string()) + "slowed to " +
+                     std::to_string(static_cast<int>(100 * turned_away->end_speed_ratio)) +
+                     "% of the finger's speed while turning away as a free body does: not "
+                     "checked through its centroid";
         break;
       }
       // Free motion that the force limit stopped: it met its bounds.
@@ -527,6 +554,12 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (!(doubtful_ratio > 0 && doubtful_ratio < 1)) return bad("doubtful_ratio must be in (0, 1)");
   if (!(stall_ratio >= 0 && stall_ratio <= doubtful_ratio))
     return bad("stall_ratio must be in [0, doubtful_ratio]");
+  if (!(free_turn_radius_ratio >= 0 && std::isfinite(free_turn_radius_ratio)))
+    return bad("free_turn_radius_ratio must be finite and >= 0");
+  if (!(min_end_turn_per_m > 0 && std::isfinite(min_end_turn_per_m)))
+    return bad("min_end_turn_per_m must be finite and > 0");
+  if (!(round_follow_ratio >= 0 && round_follow_ratio <= 1))
+    return bad("round_follow_ratio must be in [0, 1]");
   if (!(dragged_carrier_m >= 0)) return bad("dragged_carrier_m must be >= 0");
   if (!(max_rigid_misfit > 1)) return bad("max_rigid_misfit must be > 1");
   if (!(non_rigid_confidence >= 0 && non_rigid_confidence <= 1))

@@ -42,6 +42,13 @@ struct PushObservation {
   /// (below ClassifyOptions::doubtful_ratio) counts as a stop only for a push
   /// through the centroid, and asks for one otherwise.
   double end_speed_ratio = 1.0;
+  /// How fast it turned over the same stretch, in radians per metre of finger
+  /// travel relative to its carrier.
+  double end_turn_per_m = 0.0;
+  /// At the end of the contact, the cosine between the finger's way and the
+  /// line from the finger's centre to the child's centroid (world): a free
+  /// disk's centroid keeps about that share of the finger's speed.
+  std::optional<double> end_contact_cos;
   bool through_centroid = false;  ///< the push had (nearly) no moment
   /// How far the finger went after it touched the child (0: not known).
   double finger_travel_m = 0.0;
@@ -83,6 +90,9 @@ struct ChildShape {
   /// the carving's guess under what covers it, so it may be round whatever it
   /// looks like.
   bool top_seen = true;
+  /// Its largest friction moment over its largest friction force under
+  /// uniform pressure (MeanDistanceFromCentroid of its footprint); 0: unknown.
+  double friction_radius_m = 0.0;
 };
 
 struct ClassifyOptions {
@@ -129,6 +139,24 @@ struct ClassifyOptions {
   /// moment that slowed below `doubtful_ratio`, no free object's ended below
   /// 5%, and 16 of 41 bounded objects' did.
   double stall_ratio = 0.05;
+  /// A push with a moment that slowed below `doubtful_ratio` but whose end
+  /// turn says it still slid freely needs no check push through the
+  /// centroid. Per metre of finger, a free body keeps s = c^2 / (a^2 + c^2) of
+  /// it at its centroid and turns by w = a / (a^2 + c^2) (c: its friction
+  /// radius), so sqrt(s (1 - s)) / w is c whatever the arm a, and more where
+  /// the finger slides along an oblique face; a body whose bound holds its
+  /// centroid turns about it, which takes that towards 0. Measured over 120
+  /// random scenes, in units of c: free objects 1.1 to 6.7, bounded 0.1 to 2.2
+  /// at 1x and 3x noise. Above `free_turn_radius_ratio` the slowdown is a turn
+  /// (0: never), if the end turned by at least `min_end_turn_per_m`: a body
+  /// that barely turned says nothing by it (a disk's normal force passes its
+  /// centre).
+  double free_turn_radius_ratio = 2.5;
+  double min_end_turn_per_m = 1.5;
+  /// A round body turns only by the finger's friction, held or not: it must
+  /// also have kept this share of the speed its contact normal allows a free
+  /// disk (PushObservation::end_contact_cos). Measured: free disks 0.6 to 1.0.
+  double round_follow_ratio = 0.5;
   double bound_range_m = 0.025;
   /// A stop seen only relative to a carrier that moved more than
   /// `dragged_carrier_m` with it is a bound no surer than this. A free child

@@ -121,6 +121,30 @@ TEST(FootprintTest, DistanceToOutlineIsTheRectanglesUnsignedDistance) {
   EXPECT_NEAR(DistanceToOutline({{0, 0}, {0, 0}}, {0.003, 0.004}), 0.005, kExactTolM);
 }
 
+TEST(FootprintTest, MeanDistanceFromCentroidMatchesTheClosedForms) {
+  // A square of side L: L (sqrt 2 + asinh 1) / 6; a disk of radius R: 2 R / 3.
+  constexpr double kL = 0.06, kR = 0.04, kGridTol = 0.01;  // relative
+  const double square = kL * (std::sqrt(2.0) + std::asinh(1.0)) / 6;
+  EXPECT_NEAR(MeanDistanceFromCentroid(Footprint::Rectangle({0, 0}, 0, {kL / 2, kL / 2}).Outline()),
+              square, kGridTol * square);
+  EXPECT_NEAR(MeanDistanceFromCentroid(Footprint::Disk({0.1, -0.2}, kR).Outline(128)), 2 * kR / 3,
+              kGridTol * 2 * kR / 3);
+  // It moves with the body and scales with it.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> pos(-0.2, 0.2), size(0.005, 0.1), angle(-M_PI, M_PI);
+  for (int i = 0; i < 50; ++i) {
+    const Footprint r = Footprint::Rectangle({0, 0}, 0, {size(rng), size(rng)});
+    const double at_rest = MeanDistanceFromCentroid(r.Outline());
+    EXPECT_NEAR(MeanDistanceFromCentroid(Moved(r, angle(rng), {pos(rng), pos(rng)}).Outline()),
+                at_rest, kGridTol * at_rest);
+    Footprint twice = r;
+    twice.half_extents *= 2;
+    EXPECT_NEAR(MeanDistanceFromCentroid(twice.Outline()), 2 * at_rest, kGridTol * at_rest);
+  }
+  EXPECT_EQ(MeanDistanceFromCentroid({}), 0.0);
+  EXPECT_EQ(MeanDistanceFromCentroid({{0, 0}, {0.01, 0}, {0.02, 0}}), 0.0);  // no area
+}
+
 TEST(FootprintTest, FaceToFaceBlocksTouch) {
   // The two-blocks scene: 60 mm cubes centred at x = -0.03 and x = 0.03.
   const Footprint left = Footprint::Rectangle({-0.03, 0.0}, 0.0, {0.03, 0.03});

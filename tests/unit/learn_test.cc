@@ -225,6 +225,77 @@ TEST(ClassifyTest, AStallWithAMomentIsCheckedThroughTheCentroidBeforeItCountsAsA
   EXPECT_TRUE(free.settled);
 }
 
+TEST(ClassifyTest, ASlowdownThatTurnedAwayAsAFreeBodyDoesNeedsNoCheckPush) {
+  // A free body keeps s = c^2 / (a^2 + c^2) of the finger's speed at its
+  // centroid and turns by w = a / (a^2 + c^2) per metre of finger: at 20%
+  // speed with a friction radius c of 20 mm, w = sqrt(s (1 - s)) / c = 20
+  // rad/m. Turning 5 times slower than that, it slid on, as free objects do
+  // where the finger slides along an oblique face; a held centroid turns
+  // faster.
+  constexpr double kC = 0.02, kS = 0.2;
+  const double free_turn = std::sqrt(kS * (1 - kS)) / kC;
+  std::mt19937_64 rng(23);
+  ChildShape shape = Box();
+  shape.friction_radius_m = kC;
+  PushObservation slow = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.03, 0}), {1, 0}, &rng);
+  slow.end_speed_ratio = kS;
+  slow.end_turn_per_m = free_turn / 5;
+  const auto slid = ClassifyByModelSelection({slow}, shape, Options());
+  EXPECT_EQ(slid.constraint.type, ConstraintType::kFree);
+  EXPECT_TRUE(slid.settled);
+  EXPECT_GT(slid.constraint.confidence, 0.9);
+  EXPECT_NE(slid.constraint.reason->find("turning away as a free body does"), std::string::npos);
+
+  // Turning as fast as a free body would: a bound or a turn, so checked
+  // through the centroid.
+  PushObservation turned = slow;
+  turned.end_turn_per_m = free_turn;
+  const auto doubt = ClassifyByModelSelection({turned}, shape, Options());
+  EXPECT_FALSE(doubt.settled);
+  EXPECT_EQ(doubt.next, NextPush::kBoundedSide);
+  EXPECT_GT(doubt.next_direction.x(), 0.99);
+  // So is one that barely turned, a covered one, one followed by its
+  // outline, one without a friction radius, and any with the rule off.
+  PushObservation still = slow;
+  still.end_turn_per_m = 1.0;
+  EXPECT_FALSE(ClassifyByModelSelection({still}, shape, Options()).settled);
+  // Only the finger's friction turns a disk: a free one also keeps the speed
+  // its contact normal allows (here cos 0.3, so 0.3), a held one does not.
+  ChildShape round = shape;
+  round.round = true;
+  EXPECT_FALSE(ClassifyByModelSelection({slow}, round, Options()).settled) << "normal unknown";
+  PushObservation sliding_off = slow;
+  sliding_off.end_contact_cos = 0.3;
+  EXPECT_TRUE(ClassifyByModelSelection({sliding_off}, round, Options()).settled);
+  PushObservation held = slow;
+  held.end_contact_cos = 0.9;  // the finger pushed at its centre, yet it slowed to 20%
+  EXPECT_FALSE(ClassifyByModelSelection({held}, round, Options()).settled);
+  ChildShape covered = shape;
+  covered.top_seen = false;
+  EXPECT_FALSE(ClassifyByModelSelection({slow}, covered, Options()).settled);
+  PushObservation outline = slow;
+  outline.outline_tracked = true;
+  EXPECT_FALSE(ClassifyByModelSelection({outline}, shape, Options()).settled);
+  EXPECT_FALSE(ClassifyByModelSelection({slow}, Box(), Options()).settled);
+  ClassifyOptions off = Options();
+  off.free_turn_radius_ratio = 0;
+  EXPECT_FALSE(ClassifyByModelSelection({slow}, shape, off).settled);
+  off.free_turn_radius_ratio = -1;
+  EXPECT_NE(ClassifyByModelSelection({slow}, shape, off)
+                .constraint.reason->find("free_turn_radius_ratio"),
+            std::string::npos);
+  off = Options();
+  off.min_end_turn_per_m = 0;
+  EXPECT_NE(
+      ClassifyByModelSelection({slow}, shape, off).constraint.reason->find("min_end_turn_per_m"),
+      std::string::npos);
+  off = Options();
+  off.round_follow_ratio = 1.5;
+  EXPECT_NE(
+      ClassifyByModelSelection({slow}, shape, off).constraint.reason->find("round_follow_ratio"),
+      std::string::npos);
+}
+
 TEST(ClassifyTest, APushWithAMomentThatAllButStoppedMetABound) {
   // A free object turning under the finger keeps a few tenths of its speed;
   // one whose centroid nearly stopped was held.
