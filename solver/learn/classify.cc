@@ -233,26 +233,42 @@ Fits FitAll(const std::vector<const PushObservation*>& u, const ChildShape& shap
 
 // --- Settling rules shared by both classifiers ----------------------------
 
-// Where the child's centroid was after each usable push, relative to where it
-// is now (the last), going back through each push's motion.
-// Whether a push with a moment that slowed down ended the way a free body
-// turns away under the finger (ClassifyOptions::free_turn_radius_ratio).
-bool TurnedAwayFreely(const PushObservation& p, const ChildShape& shape, const ClassifyOptions& o) {
+// How a push with a moment ended, in units of the body's friction radius c:
+// sqrt(s (1 - s)) / w, which is c or more for a free body that turns away
+// under the finger and towards 0 for one whose centroid a bound holds
+// (ClassifyOptions::free_turn_radius_ratio). nullopt where it cannot tell.
+std::optional<double> EndTurnRadius(const PushObservation& p, const ChildShape& shape,
+                                    const ClassifyOptions& o) {
   // An outline's end speed is the contact point's and its turn is not known
   // frame by frame; a covered footprint's friction radius is a guess.
-  if (!(o.free_turn_radius_ratio > 0) || p.outline_tracked || !p.turn_seen || !shape.top_seen ||
+  if (p.through_centroid || p.outline_tracked || !p.turn_seen || !shape.top_seen ||
       !(shape.friction_radius_m > 0) || !(p.end_turn_per_m >= o.min_end_turn_per_m))
-    return false;
+    return std::nullopt;
   const double s = std::clamp(p.end_speed_ratio, 0.0, 1.0);
-  // Only the finger's friction turns a disk, held or not; a free one's
-  // centroid follows the normal at the contact, a held one's stays put.
-  if (shape.round &&
-      !(p.end_contact_cos && s >= o.round_follow_ratio * std::max(0.0, *p.end_contact_cos)))
-    return false;
-  return std::sqrt(s * (1 - s)) / p.end_turn_per_m >
-         o.free_turn_radius_ratio * shape.friction_radius_m;
+  return std::sqrt(s * (1 - s)) / p.end_turn_per_m / shape.friction_radius_m;
 }
 
+// Whether a push with a moment that slowed down ended the way a free body
+// turns away under the finger.
+bool TurnedAwayFreely(const PushObservation& p, const ChildShape& shape, const ClassifyOptions& o) {
+  const auto radius = EndTurnRadius(p, shape, o);
+  if (!(o.free_turn_radius_ratio > 0) || !radius || *radius <= o.free_turn_radius_ratio)
+    return false;
+  // Only the finger's friction turns a disk, held or not; a free one's
+  // centroid follows the normal at the contact, a held one's stays put.
+  const double s = std::clamp(p.end_speed_ratio, 0.0, 1.0);
+  return !shape.round ||
+         (p.end_contact_cos && s >= o.round_follow_ratio * std::max(0.0, *p.end_contact_cos));
+}
+
+// Whether it turned about a centroid that something held.
+bool TurnedWhileHeld(const PushObservation& p, const ChildShape& shape, const ClassifyOptions& o) {
+  const auto radius = EndTurnRadius(p, shape, o);
+  return radius && p.end_speed_ratio < o.doubtful_ratio && *radius < o.held_turn_radius_ratio;
+}
+
+// Where the child's centroid was after each usable push, relative to where it
+// is now (the last), going back through each push's motion.
 std::vector<Eigen::Vector2d> CentroidOffsets(const std::vector<model::Motion2>& motions,
                                              const Eigen::Vector2d& now) {
   std::vector<Eigen::Vector2d> at(motions.size() + 1);
@@ -406,8 +422,11 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         // A free object that turns under the finger keeps some speed (see
         // ClassifyOptions::stall_ratio): a push with a moment that all but
         // stopped met a bound, and needs no push through the centroid to say so.
+        // Nor can it turn fast about its own centroid (see
+        // ClassifyOptions::held_turn_radius_ratio).
         const bool stalled =
-            !p->through_centroid && !p->outline_tracked && p->end_speed_ratio < o.stall_ratio;
+            (!p->through_centroid && !p->outline_tracked && p->end_speed_ratio < o.stall_ratio) ||
+            TurnedWhileHeld(*p, shape, o);
         if (p->blocked || (p->through_centroid && ratio < o.doubtful_ratio) || stalled) {
           stops.push_back(p);
           if (doubt && p->direction.dot(doubt->direction) > 0.7) doubt = nullptr;
@@ -560,6 +579,8 @@ bool ClassifyOptions::IsValid(std::string* why) const {
     return bad("min_end_turn_per_m must be finite and > 0");
   if (!(round_follow_ratio >= 0 && round_follow_ratio <= 1))
     return bad("round_follow_ratio must be in [0, 1]");
+  if (!(held_turn_radius_ratio >= 0 && held_turn_radius_ratio < 1))
+    return bad("held_turn_radius_ratio must be in [0, 1)");
   if (!(dragged_carrier_m >= 0)) return bad("dragged_carrier_m must be >= 0");
   if (!(max_rigid_misfit > 1)) return bad("max_rigid_misfit must be > 1");
   if (!(non_rigid_confidence >= 0 && non_rigid_confidence <= 1))

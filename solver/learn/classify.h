@@ -157,6 +157,11 @@ struct ClassifyOptions {
   /// also have kept this share of the speed its contact normal allows a free
   /// disk (PushObservation::end_contact_cos). Measured: free disks 0.6 to 1.0.
   double round_follow_ratio = 0.5;
+  /// Below this (in units of c, and under `doubtful_ratio`), it turned about
+  /// a centroid that a bound held: a stop, with no check push. A free body
+  /// cannot (1 in theory; the least measured was 1.1), bounded ones went
+  /// down to 0.1 (0: never).
+  double held_turn_radius_ratio = 0.6;
   double bound_range_m = 0.025;
   /// A stop seen only relative to a carrier that moved more than
   /// `dragged_carrier_m` with it is a bound no surer than this. A free child

@@ -296,6 +296,37 @@ TEST(ClassifyTest, ASlowdownThatTurnedAwayAsAFreeBodyDoesNeedsNoCheckPush) {
       std::string::npos);
 }
 
+TEST(ClassifyTest, ATurnAboutAHeldCentroidIsABoundWithoutACheckPush) {
+  // At 10% of the finger's speed a free body with a friction radius of 20 mm
+  // turns by at most sqrt(0.1 * 0.9) / 0.02 = 15 rad/m; at 30 rad/m it turned
+  // about a centroid that something held.
+  std::mt19937_64 rng(29);
+  ChildShape shape = Box();
+  shape.friction_radius_m = 0.02;
+  PushObservation held = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.01, 0}), {1, 0}, &rng);
+  held.end_speed_ratio = 0.1;
+  held.end_turn_per_m = 30;
+  const auto v = ClassifyByModelSelection({held}, shape, Options());
+  EXPECT_EQ(v.constraint.type, ConstraintType::kBounded);
+  EXPECT_FALSE(v.settled);
+  EXPECT_EQ(v.next, NextPush::kBoundedSide);
+  EXPECT_LT(v.next_direction.x(), -0.99);  // its other side is next
+  // Turning as a free body may, or with the rule off: checked through the centroid.
+  PushObservation turned = held;
+  turned.end_turn_per_m = 15;
+  ClassifyOptions off = Options();
+  off.held_turn_radius_ratio = 0;
+  for (const auto& [p, o] : {std::pair{turned, Options()}, std::pair{held, off}}) {
+    const auto doubt = ClassifyByModelSelection({p}, shape, o);
+    EXPECT_EQ(doubt.constraint.type, ConstraintType::kFree);
+    EXPECT_GT(doubt.next_direction.x(), 0.99);
+  }
+  off.held_turn_radius_ratio = 1;
+  EXPECT_NE(ClassifyByModelSelection({held}, shape, off)
+                .constraint.reason->find("held_turn_radius_ratio"),
+            std::string::npos);
+}
+
 TEST(ClassifyTest, APushWithAMomentThatAllButStoppedMetABound) {
   // A free object turning under the finger keeps a few tenths of its speed;
   // one whose centroid nearly stopped was held.
