@@ -321,8 +321,16 @@ TEST_F(DaemonTest, ThreeSimulatorsJoinLateRunTheSameVersionAndRebuildOnANewOne) 
     EXPECT_EQ(j["model"]["version"], 2);
     EXPECT_EQ(j["model"]["rebuilds"], 1);
     EXPECT_GE(objects, 2);
-    // Paced to the clock at 1 kHz (the misses are a benchmark's business).
-    EXPECT_NEAR(j["loop"]["rate_hz"].get<double>(), 1000.0, 50.0) << last;
+    // Paced to the clock at 1 kHz: never faster, and slower only by what its
+    // deadline misses lost, each at most the worst lateness (how many it
+    // misses on a loaded machine is a benchmark's business: one 24 ms stall
+    // in a 0.35 s run reads 937 Hz).
+    const auto& loop = j["loop"];
+    const double steps = loop["steps"].get<double>();
+    const double lost_s =
+        loop["deadline_misses"].get<double>() * loop["worst_late_ms"].get<double>() / 1e3;
+    EXPECT_LT(loop["rate_hz"].get<double>(), 1050.0) << last;
+    EXPECT_GT(loop["rate_hz"].get<double>(), 0.95 * steps / (steps / 1000.0 + lost_s)) << last;
   }
 }
 
