@@ -96,28 +96,20 @@ std::optional<double> FrictionFromWork(const devices::PushRecord& r, const track
   for (std::size_t k = 1; k < r.path.size(); ++k)
     work += r.path[k - 1].force_n * (r.path[k].finger - r.path[k - 1].finger).head<2>().norm();
   if (footprint.size() < 3 || body.path.size() < 3 || !(work > 0)) return std::nullopt;
-  Eigen::Vector2d lo = footprint.front(), hi = footprint.front();
-  for (const auto& p : footprint) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  constexpr int kGrid = 8;
+  const Polygon2 samples = GridPointsInside(footprint, 8);
   double travelled = 0.0;
-  int points = 0;
-  for (int gx = 0; gx < kGrid; ++gx)
-    for (int gy = 0; gy < kGrid; ++gy) {
-      const Eigen::Vector2d x(lo.x() + (hi.x() - lo.x()) * (gx + 0.5) / kGrid,
-                              lo.y() + (hi.y() - lo.y()) * (gy + 0.5) / kGrid);
-      if (!PolygonContains(footprint, x)) continue;
-      // Every second frame: the mark noise adds less to a path than it does
-      // frame by frame.
-      Eigen::Vector2d at = motion::Apply(body.path.front(), x);
-      for (std::size_t f = 2; f < body.path.size(); f += 2) {
-        const Eigen::Vector2d next = motion::Apply(body.path[f], x);
-        travelled += (next - at).norm();
-        at = next;
-      }
-      ++points;
+  for (const Eigen::Vector2d& x : samples) {
+    // Every second frame: the mark noise adds less to a path than it does
+    // frame by frame.
+    Eigen::Vector2d at = motion::Apply(body.path.front(), x);
+    for (std::size_t f = 2; f < body.path.size(); f += 2) {
+      const Eigen::Vector2d next = motion::Apply(body.path[f], x);
+      travelled += (next - at).norm();
+      at = next;
     }
-  if (points == 0) return std::nullopt;
-  const double mean_path = travelled / points;
+  }
+  if (samples.empty()) return std::nullopt;
+  const double mean_path = travelled / samples.size();
   if (mean_path < 0.005) return std::nullopt;  // too little slide to tell
   return work / mean_path;
 }
@@ -147,9 +139,10 @@ std::optional<EndOfContact> MeasureEndOfContact(const devices::PushRecord& r,
                                                 const Eigen::Vector2d& centroid, double speed,
                                                 double window_m = 0.01) {
   double t0 = -1, t1 = -1;
+  Eigen::Vector2d touched_at = Eigen::Vector2d::Zero();  // the finger, at first contact
   for (const auto& s : r.path) {
     if (s.force_n <= 0) continue;
-    if (t0 < 0) t0 = s.t_s;
+    if (t0 < 0) t0 = s.t_s, touched_at = s.finger.head<2>();
     t1 = s.t_s;
   }
   if (t0 < 0 || body.path.size() != frames.size()) return std::nullopt;
@@ -170,16 +163,13 @@ std::optional<EndOfContact> MeasureEndOfContact(const devices::PushRecord& r,
     e.turn_per_m = std::abs(std::remainder(mb.theta - ma.theta, 2 * M_PI)) / finger;
     // Where the finger then pushed: a free disk's centroid follows the normal
     // at the contact, the line from the finger's centre to the disk's.
-    Eigen::Vector2d first = Eigen::Vector2d::Zero(), last = first;
-    bool touched = false;
-    for (const auto& sm : r.path) {
-      if (sm.force_n <= 0 || sm.t_s > frames[b].t_s) continue;
-      if (!touched) first = sm.finger.head<2>(), touched = true;
-      last = sm.finger.head<2>();
-    }
+    Eigen::Vector2d last = touched_at;
+    for (const auto& sm : r.path)
+      if (sm.force_n > 0 && sm.t_s <= frames[b].t_s) last = sm.finger.head<2>();
+    const Eigen::Vector2d way = last - touched_at;
     const Eigen::Vector2d normal = motion::Apply(body.path[b], centroid) - last;
-    if ((last - first).norm() > 0 && normal.norm() > 0)
-      e.contact_cos = (last - first).normalized().dot(normal.normalized());
+    if (way.norm() > 0 && normal.norm() > 0)
+      e.contact_cos = way.normalized().dot(normal.normalized());
     return e;
   }
   return std::nullopt;

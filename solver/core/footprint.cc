@@ -155,23 +155,27 @@ Eigen::Vector2d PolygonCentroid(const Polygon2& p) {
   return c / (3 * a);
 }
 
+Polygon2 GridPointsInside(const Polygon2& polygon, int grid) {
+  Polygon2 inside;
+  if (polygon.size() < 3 || grid < 1) return inside;
+  Eigen::Vector2d lo = polygon.front(), hi = polygon.front();
+  for (const auto& v : polygon) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  for (int gx = 0; gx < grid; ++gx)
+    for (int gy = 0; gy < grid; ++gy) {
+      const Eigen::Vector2d x(lo.x() + (hi.x() - lo.x()) * (gx + 0.5) / grid,
+                              lo.y() + (hi.y() - lo.y()) * (gy + 0.5) / grid);
+      if (PolygonContains(polygon, x)) inside.push_back(x);
+    }
+  return inside;
+}
+
 double MeanDistanceFromCentroid(const Polygon2& polygon) {
   if (polygon.size() < 3 || std::abs(SignedArea(polygon)) <= 0) return 0.0;
   const Eigen::Vector2d c = PolygonCentroid(polygon);
-  Eigen::Vector2d lo = polygon.front(), hi = polygon.front();
-  for (const auto& v : polygon) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
-  constexpr int kGrid = 64;
-  const Eigen::Vector2d cell = (hi - lo) / kGrid;
+  const Polygon2 samples = GridPointsInside(polygon, 64);
   double sum = 0.0;
-  int inside = 0;
-  for (int i = 0; i < kGrid; ++i)
-    for (int j = 0; j < kGrid; ++j) {
-      const Eigen::Vector2d x = lo + Eigen::Vector2d((i + 0.5) * cell.x(), (j + 0.5) * cell.y());
-      if (!PolygonContains(polygon, x)) continue;
-      sum += (x - c).norm();
-      ++inside;
-    }
-  return inside ? sum / inside : 0.0;
+  for (const auto& x : samples) sum += (x - c).norm();
+  return samples.empty() ? 0.0 : sum / samples.size();
 }
 
 bool PolygonContains(const Polygon2& polygon, const Eigen::Vector2d& p) {

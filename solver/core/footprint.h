@@ -47,6 +47,11 @@ double SignedArea(const Polygon2& polygon);
 /// The area centroid of a polygon (the vertex mean for a degenerate one).
 Eigen::Vector2d PolygonCentroid(const Polygon2& polygon);
 
+/// The centres of a `grid` x `grid` lattice of cells over the polygon's
+/// bounding box that lie inside it (row by row in x, then y): an even
+/// sampling of its area.
+Polygon2 GridPointsInside(const Polygon2& polygon, int grid);
+
 /// The mean distance of a polygon's area from its area centroid, in metres (0
 /// for a degenerate polygon): under uniform pressure, the body's largest
 /// friction moment over its largest friction force. Sampled on a 64 x 64 grid

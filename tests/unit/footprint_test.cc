@@ -121,6 +121,19 @@ TEST(FootprintTest, DistanceToOutlineIsTheRectanglesUnsignedDistance) {
   EXPECT_NEAR(DistanceToOutline({{0, 0}, {0, 0}}, {0.003, 0.004}), 0.005, kExactTolM);
 }
 
+TEST(FootprintTest, GridPointsInsideSampleTheAreaEvenly) {
+  // A square fills its bounding box: every cell centre; a right triangle
+  // (its lower-left half) keeps the cells below the diagonal, none on it.
+  const Polygon2 square = Footprint::Rectangle({0, 0}, 0, {0.02, 0.02}).Outline();
+  EXPECT_EQ(GridPointsInside(square, 4).size(), 16u);
+  const Polygon2 triangle = {{0, 0}, {0.04, 0}, {0, 0.04}};
+  const Polygon2 half = GridPointsInside(triangle, 4);
+  EXPECT_EQ(half.size(), 6u);  // 3 + 2 + 1 cells wholly below the diagonal
+  for (const auto& p : half) EXPECT_LT(p.x() + p.y(), 0.04);
+  EXPECT_TRUE(GridPointsInside({}, 4).empty());
+  EXPECT_TRUE(GridPointsInside(square, 0).empty());
+}
+
 TEST(FootprintTest, MeanDistanceFromCentroidMatchesTheClosedForms) {
   // A square of side L: L (sqrt 2 + asinh 1) / 6; a disk of radius R: 2 R / 3.
   constexpr double kL = 0.06, kR = 0.04, kGridTol = 0.01;  // relative
