@@ -114,6 +114,13 @@ std::optional<double> FrictionFromWork(const devices::PushRecord& r, const track
   return work / mean_path;
 }
 
+// A neighbour whose marks moved less than this over a push was not pushed.
+constexpr double kStillNeighbourM = 0.0005;
+constexpr double kStillNeighbourRad = 0.01;
+
+// Below this the direction a centroid went is the marks' noise.
+constexpr double kMinHeadingMotionM = 0.0003;
+
 // The motion of a pushed body over the last stretch of the contact.
 struct EndOfContact {
   double speed_ratio = 1.0;  ///< centroid speed over the finger's
@@ -121,6 +128,9 @@ struct EndOfContact {
   /// The cosine between the finger's way and the line from the finger to the
   /// centroid at the end (world); nullopt: the finger did not move.
   std::optional<double> contact_cos;
+  /// The angle between the centroid's way over the same stretch and the
+  /// finger's, [0, pi]; nullopt: either barely moved.
+  std::optional<double> heading_rad;
 };
 
 // How fast the body's centroid (tracked through the frames) moved against the
@@ -170,6 +180,9 @@ std::optional<EndOfContact> MeasureEndOfContact(const devices::PushRecord& r,
     const Eigen::Vector2d normal = motion::Apply(body.path[b], centroid) - last;
     if (way.norm() > 0 && normal.norm() > 0)
       e.contact_cos = way.normalized().dot(normal.normalized());
+    const Eigen::Vector2d went = motion::Apply(mb, centroid) - motion::Apply(ma, centroid);
+    if (went.norm() > kMinHeadingMotionM && way.norm() > 0)
+      e.heading_rad = std::acos(std::clamp(went.normalized().dot(way.normalized()), -1.0, 1.0));
     return e;
   }
   return std::nullopt;
@@ -710,6 +723,7 @@ struct Exploration::Impl {
       learn::PushObservation obs;
       obs.blocked = pushed.value->blocked;
       obs.through_centroid = intent.kind == learn::PushIntent::Kind::kThroughCentroid;
+      obs.moment_arm_m = plan.value->moment_arm_m;
       obs.finger_travel_m = pushed.value->travel_after_contact_m;
       for (const auto& bt : log.tracks.bodies) {
         const model::Node* n = m.FindNode(id);
@@ -723,6 +737,7 @@ struct Exploration::Impl {
             obs.end_speed_ratio = end->speed_ratio;
             obs.end_turn_per_m = end->turn_per_m;
             obs.end_contact_cos = end->contact_cos;
+            obs.end_heading_rad = end->heading_rad;
           }
           friction_from_work = FrictionFromWork(*pushed.value, bt, n->footprint);
           // On the floor only: relative to a carrier whose per-frame turn
@@ -744,7 +759,9 @@ struct Exploration::Impl {
       // side's limit is the neighbour, as far as the model can tell.
       const bool other_side = as.verdict.constraint.type == ConstraintType::kBounded &&
                               as.verdict.next == learn::NextPush::kBoundedSide;
-      if ((obs.end_speed_ratio < 0.3 || obs.blocked) && cs.motion) {
+      const bool went_aside =
+          obs.end_heading_rad && *obs.end_heading_rad > o.classify.free_heading_max_rad;
+      if ((obs.end_speed_ratio < 0.3 || obs.blocked || went_aside) && cs.motion) {
         const model::Node* n = m.FindNode(id);
         const Polygon2 moved = learn::MovePolygon(n->footprint, *cs.motion);
         for (const auto& other : m.nodes) {
@@ -754,6 +771,16 @@ struct Exploration::Impl {
           const model::Arc* oa = m.SupportOf(other.id);
           if (!oa || oa->parent == id) continue;
           auto it = seen.find(other.id);
+          // A neighbour already known to slide freely that its marks saw
+          // stay put was not pushed, so it held nothing back (random-54: a
+          // bounded box at its stop beside a free one it stood flush with).
+          const auto known = state.find(other.id);
+          if (it != seen.end() && it->second.motion &&
+              it->second.motion->t.norm() < kStillNeighbourM &&
+              std::abs(it->second.motion->theta) < kStillNeighbourRad && known != state.end() &&
+              known->second.verdict.settled &&
+              known->second.verdict.constraint.type == ConstraintType::kFree)
+            continue;
           const Polygon2 there = it != seen.end() && it->second.motion
                                      ? learn::MovePolygon(other.footprint, *it->second.motion)
                                      : other.footprint;
@@ -767,6 +794,7 @@ struct Exploration::Impl {
               as.bounded_by = other.id;
             } else {
               obs.end_speed_ratio = 1.0;
+              obs.end_heading_rad.reset();
               obs.blocked = false;
               as.failure = "stopped against " + other.id;
             }

@@ -267,6 +267,13 @@ bool TurnedWhileHeld(const PushObservation& p, const ChildShape& shape, const Cl
   return radius && p.end_speed_ratio < o.doubtful_ratio && *radius < o.held_turn_radius_ratio;
 }
 
+// Whether its centroid went off to the side of the push, as a free body
+// cannot: held along the push, it slid along a bound.
+bool WentAside(const PushObservation& p, const ClassifyOptions& o) {
+  return !p.through_centroid && !p.outline_tracked && p.end_heading_rad &&
+         *p.end_heading_rad > o.free_heading_max_rad;
+}
+
 // Where the child's centroid was after each usable push, relative to where it
 // is now (the last), going back through each push's motion.
 std::vector<Eigen::Vector2d> CentroidOffsets(const std::vector<model::Motion2>& motions,
@@ -426,7 +433,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         // ClassifyOptions::held_turn_radius_ratio).
         const bool stalled =
             (!p->through_centroid && !p->outline_tracked && p->end_speed_ratio < o.stall_ratio) ||
-            TurnedWhileHeld(*p, shape, o);
+            TurnedWhileHeld(*p, shape, o) || WentAside(*p, o);
         if (p->blocked || (p->through_centroid && ratio < o.doubtful_ratio) || stalled) {
           stops.push_back(p);
           if (doubt && p->direction.dot(doubt->direction) > 0.7) doubt = nullptr;
@@ -484,6 +491,14 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         for (std::size_t j = i + 1; j < stops.size(); ++j)
           opposite = opposite || stops[i]->direction.dot(stops[j]->direction) < -0.5;
       k.reason = "bounded: limits are the offsets seen so far";
+      for (const PushObservation* p : stops)
+        if (WentAside(*p, o) && !p->blocked && !(p->end_speed_ratio < o.stall_ratio)) {
+          *k.reason +=
+              "; its centroid went off at " +
+              std::to_string(static_cast<int>(std::lround(*p->end_heading_rad * 180 / M_PI))) +
+              " degrees to the push: held along it";
+          break;
+        }
       if (std::all_of(
               stops.begin(), stops.end(),
               [&](const PushObservation* p) { return p->carrier_moved_m > o.dragged_carrier_m; }) &&
@@ -492,6 +507,20 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         *k.reason +=
             "; stopped only relative to a carrier that moved with it: a free child drags its "
             "carrier too";
+      }
+      auto off_centre = [&](const PushObservation* p) {
+        return !p->blocked && p->through_centroid && shape.friction_radius_m > 0 &&
+               p->moment_arm_m > o.off_centre_arm_ratio * shape.friction_radius_m;
+      };
+      if (std::all_of(stops.begin(), stops.end(), off_centre) &&
+          k.confidence > o.off_centre_stop_confidence) {
+        k.confidence = o.off_centre_stop_confidence;
+        char buf[200];
+        std::snprintf(buf, sizeof buf,
+                      "; stopped only when pushed %.1f mm beside its centroid, where a free body "
+                      "turns and slows too",
+                      stops.front()->moment_arm_m * 1e3);
+        *k.reason += buf;
       }
       if (!opposite && u.size() < 3) {
         v.settled = false;
@@ -581,12 +610,18 @@ bool ClassifyOptions::IsValid(std::string* why) const {
     return bad("round_follow_ratio must be in [0, 1]");
   if (!(held_turn_radius_ratio >= 0 && held_turn_radius_ratio < 1))
     return bad("held_turn_radius_ratio must be in [0, 1)");
+  if (!(free_heading_max_rad > 0 && free_heading_max_rad <= M_PI))
+    return bad("free_heading_max_rad must be in (0, pi]");
   if (!(dragged_carrier_m >= 0)) return bad("dragged_carrier_m must be >= 0");
   if (!(max_rigid_misfit > 1)) return bad("max_rigid_misfit must be > 1");
   if (!(non_rigid_confidence >= 0 && non_rigid_confidence <= 1))
     return bad("non_rigid_confidence must be in [0, 1]");
   if (!(dragged_stop_confidence >= 0 && dragged_stop_confidence <= 1))
     return bad("dragged_stop_confidence must be in [0, 1]");
+  if (!(off_centre_arm_ratio > 0 && std::isfinite(off_centre_arm_ratio)))
+    return bad("off_centre_arm_ratio must be finite and > 0");
+  if (!(off_centre_stop_confidence >= 0 && off_centre_stop_confidence <= 1))
+    return bad("off_centre_stop_confidence must be in [0, 1]");
   return true;
 }
 

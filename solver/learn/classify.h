@@ -49,7 +49,14 @@ struct PushObservation {
   /// line from the finger's centre to the child's centroid (world): a free
   /// disk's centroid keeps about that share of the finger's speed.
   std::optional<double> end_contact_cos;
+  /// The angle between the way the child's centroid went over that stretch
+  /// and the finger's, [0, pi] (nullopt: it barely moved). A free body goes
+  /// the way the finger's force points (ClassifyOptions::free_heading_max_rad).
+  std::optional<double> end_heading_rad;
   bool through_centroid = false;  ///< the push had (nearly) no moment
+  /// The planned arm of the finger's force about the child's centroid: a push
+  /// meant to go through it may have had to pass beside it (its way blocked).
+  double moment_arm_m = 0.0;
   /// How far the finger went after it touched the child (0: not known).
   double finger_travel_m = 0.0;
   bool touched = true;  ///< the finger met the child
@@ -162,6 +169,17 @@ struct ClassifyOptions {
   /// cannot (1 in theory; the least measured was 1.1), bounded ones went
   /// down to 0.1 (0: never).
   double held_turn_radius_ratio = 0.6;
+  /// A push with a moment whose child's centroid went off at more than this
+  /// to the finger's way at the end met a bound on one axis and slid along
+  /// the other. Quasi-statically a free body's centroid goes the way the
+  /// contact force points (exactly for a slide, nearly so with a turn: the
+  /// ellipsoidal limit surface); where the finger slides along a face its
+  /// friction tilts that force towards the finger's way, so it stays within
+  /// 90 degrees less the finger's friction angle (63 degrees at friction 0.5).
+  /// Measured over 120 random scenes at 1x and 3x noise, ends that moved at
+  /// least 5% of the finger: free objects at most 1.13 rad, bounded ones at
+  /// their stop up to pi, 1.2 or more for 47 of them (pi: never).
+  double free_heading_max_rad = 1.3;
   double bound_range_m = 0.025;
   /// A stop seen only relative to a carrier that moved more than
   /// `dragged_carrier_m` with it is a bound no surer than this. A free child
@@ -171,6 +189,14 @@ struct ClassifyOptions {
   /// times at 1x noise, 18 of 20 at 3x.
   double dragged_carrier_m = 0.003;
   double dragged_stop_confidence = 0.85;
+  /// A stop seen only in pushes through the centroid that had to pass more
+  /// than `off_centre_arm_ratio` friction radii beside it is a bound no surer
+  /// than this: at an arm a a free body turns and keeps at most
+  /// c^2 / (a^2 + c^2) of the finger, less where the finger slides along a
+  /// face (random-120 at 3x: a free box pushed 8.9 mm beside its centroid, c
+  /// 13.4 mm, kept 20% and was called bounded at 1.00).
+  double off_centre_arm_ratio = 0.5;
+  double off_centre_stop_confidence = 0.85;
   /// Marks that no rigid motion per push explains (the free fit's chi-square
   /// per degree of freedom above `max_rigid_misfit`) are not one body: most
   /// often two objects the scan took as one, with too few marks on one of

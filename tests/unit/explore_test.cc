@@ -139,6 +139,29 @@ TEST(ExploreTest, ABoundedBoxPushedAwayFromItsFlushNeighbourIsBounded) {
   EXPECT_NE(arc->constraint.reason->find("is where"), std::string::npos) << *arc->constraint.reason;
 }
 
+TEST(ExploreTest, ABoundedBoxThatSlidAsideAtItsStopIsBounded) {
+  // random-54: a bounded box stands flush beside a free box that was pushed
+  // (and settled free) before it. Pushed at its largest moment, it met its
+  // bound and slid on along its free axis, its centroid going back against
+  // the push, at 6% of the finger; the stop was put down to the neighbour,
+  // which its marks showed still, and it was free at 0.83. A free neighbour
+  // that did not move held nothing back, and no free body's centroid goes
+  // off at more than 75 degrees to the push. The scene as the generator made
+  // it (hveval random-scene 54), kept.
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-54-bounded-box-beside-a-free-one.json");
+  const Explored e = Explore(s);
+  for (const auto& a : e.score.arcs)
+    EXPECT_TRUE(a.Right(kRailTolRad, kAxisTolM))
+        << a.truth_id << ": true " << ToString(a.truth) << ", found " << ToString(a.found);
+  const testing::ArcScore* a = ExpectArcRight(e, "obj0");
+  ASSERT_TRUE(a);
+  const model::Arc* arc = e.out.model.SupportOf(a->node_id);
+  ASSERT_TRUE(arc && arc->constraint.reason);
+  EXPECT_NE(arc->constraint.reason->find("went off at"), std::string::npos)
+      << *arc->constraint.reason;
+}
+
 TEST(ExploreTest, ACarrierWhoseMarksTheChildCoversIsFollowedByItsOutline) {
   // random-36's two cylinders: a free one (radius 30 mm) on a fixed one
   // (35 mm). The carrier's three marks lie on the 5 mm ring the child leaves

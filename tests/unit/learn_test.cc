@@ -51,6 +51,14 @@ ClassifyOptions Options() {
 
 ChildShape Box(const Eigen::Vector2d& c = {0.1, 0.05}) { return {c, false}; }
 
+// A push along +x stopped it: bounded, and a push towards its other side is next.
+void ExpectBoundedWithTheOtherSideNext(const Verdict& v) {
+  EXPECT_EQ(v.constraint.type, ConstraintType::kBounded);
+  EXPECT_FALSE(v.settled);
+  EXPECT_EQ(v.next, NextPush::kBoundedSide);
+  EXPECT_LT(v.next_direction.x(), -0.99);
+}
+
 TEST(ClassifyTest, ATurnAndSlideIsFreeFromOnePush) {
   std::mt19937_64 rng(1);
   const auto v = ClassifyByModelSelection(
@@ -307,10 +315,7 @@ TEST(ClassifyTest, ATurnAboutAHeldCentroidIsABoundWithoutACheckPush) {
   held.end_speed_ratio = 0.1;
   held.end_turn_per_m = 30;
   const auto v = ClassifyByModelSelection({held}, shape, Options());
-  EXPECT_EQ(v.constraint.type, ConstraintType::kBounded);
-  EXPECT_FALSE(v.settled);
-  EXPECT_EQ(v.next, NextPush::kBoundedSide);
-  EXPECT_LT(v.next_direction.x(), -0.99);  // its other side is next
+  ExpectBoundedWithTheOtherSideNext(v);
   // Turning as a free body may, or with the rule off: checked through the centroid.
   PushObservation turned = held;
   turned.end_turn_per_m = 15;
@@ -327,6 +332,38 @@ TEST(ClassifyTest, ATurnAboutAHeldCentroidIsABoundWithoutACheckPush) {
             std::string::npos);
 }
 
+TEST(ClassifyTest, ACentroidThatWentOffToTheSideOfThePushMetABound) {
+  // A free body's centroid goes the way the finger's force points, within
+  // 90 degrees less the finger's friction angle of the push; at 115 degrees
+  // it was held along the push and slid along a bound on the other axis.
+  std::mt19937_64 rng(31);
+  PushObservation aside = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.01, 0}), {1, 0}, &rng);
+  aside.end_speed_ratio = 0.4;  // not slow: no other rule sees it
+  aside.end_heading_rad = 2.0;
+  const auto v = ClassifyByModelSelection({aside}, Box(), Options());
+  ExpectBoundedWithTheOtherSideNext(v);
+  ASSERT_TRUE(v.constraint.reason);
+  EXPECT_NE(v.constraint.reason->find("went off at 115 degrees"), std::string::npos);
+  // Within the cone, through the centroid, followed by its outline, or with
+  // the rule off: free.
+  PushObservation ahead = aside, through = aside, outline = aside;
+  ahead.end_heading_rad = 1.0;
+  through.through_centroid = true;
+  outline.outline_tracked = true;
+  ClassifyOptions off = Options();
+  off.free_heading_max_rad = M_PI;
+  for (const auto& [p, o] : {std::pair{ahead, Options()}, std::pair{through, Options()},
+                             std::pair{outline, Options()}, std::pair{aside, off}}) {
+    const auto free = ClassifyByModelSelection({p}, Box(), o);
+    EXPECT_EQ(free.constraint.type, ConstraintType::kFree);
+    EXPECT_TRUE(free.settled);
+  }
+  off.free_heading_max_rad = 0;
+  EXPECT_NE(
+      ClassifyByModelSelection({aside}, Box(), off).constraint.reason->find("free_heading_max_rad"),
+      std::string::npos);
+}
+
 TEST(ClassifyTest, APushWithAMomentThatAllButStoppedMetABound) {
   // A free object turning under the finger keeps a few tenths of its speed;
   // one whose centroid nearly stopped was held.
@@ -334,10 +371,7 @@ TEST(ClassifyTest, APushWithAMomentThatAllButStoppedMetABound) {
   PushObservation held = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.01, 0}), {1, 0}, &rng);
   held.end_speed_ratio = 0.02;
   const auto v = ClassifyByModelSelection({held}, Box(), Options());
-  EXPECT_EQ(v.constraint.type, ConstraintType::kBounded);
-  EXPECT_FALSE(v.settled);
-  EXPECT_EQ(v.next, NextPush::kBoundedSide);
-  EXPECT_LT(v.next_direction.x(), -0.99);  // its other side is next
+  ExpectBoundedWithTheOtherSideNext(v);
   // Followed by its outline, the end speed is the contact's, not the
   // centroid's: no such conclusion.
   held.outline_tracked = true;
@@ -384,6 +418,41 @@ TEST(ClassifyTest, APushThroughTheCentroidThatTheChildDidNotKeepUpWithIsABound) 
   const auto free = ClassifyByModelSelection({turned, along_x(0.045)}, Box(), Options());
   EXPECT_EQ(free.constraint.type, ConstraintType::kFree);
   EXPECT_TRUE(free.settled);
+}
+
+TEST(ClassifyTest, AStopOnlyInACheckPushThatPassedBesideTheCentroidIsABoundOnlyLikely) {
+  // random-120 at 3x: the check push through a free box's centroid had to
+  // pass 8.9 mm beside it (its way was blocked), turned it, kept 20% of the
+  // finger, and was called bounded at 1.00. At that arm a free body keeps at
+  // most c^2 / (a^2 + c^2) of the finger (c 13.4 mm: 69%), less where the
+  // finger slides along a face.
+  std::mt19937_64 rng(37);
+  PushObservation turned = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.004, 0}), {1, 0}, &rng);
+  turned.end_speed_ratio = 0.2;  // a doubt: a bound or a turn
+  turned.finger_travel_m = 0.04;
+  PushObservation check = Observe(AboutPoint(0.1, {0.1, 0.05}, {0.01, 0}), {1, 0}, &rng);
+  check.through_centroid = true;
+  check.end_speed_ratio = 0.2;
+  check.finger_travel_m = 0.05;
+  check.moment_arm_m = 0.0089;
+  ChildShape shape = Box();
+  shape.friction_radius_m = 0.0134;
+  const auto beside = ClassifyByModelSelection({turned, check}, shape, Options());
+  EXPECT_EQ(beside.constraint.type, ConstraintType::kBounded);
+  EXPECT_NEAR(beside.constraint.confidence, Options().off_centre_stop_confidence, 1e-9);
+  ASSERT_TRUE(beside.constraint.reason);
+  EXPECT_NE(beside.constraint.reason->find("8.9 mm beside its centroid"), std::string::npos);
+  // Straight through it, or stopped by the force limit: as sure as the fit.
+  PushObservation straight = check, blocked = check;
+  straight.moment_arm_m = 0.001;
+  blocked.blocked = true;
+  for (const auto& p : {straight, blocked})
+    EXPECT_GT(ClassifyByModelSelection({turned, p}, shape, Options()).constraint.confidence, 0.99);
+  ClassifyOptions bad = Options();
+  bad.off_centre_arm_ratio = 0;
+  EXPECT_NE(ClassifyByModelSelection({turned, check}, shape, bad)
+                .constraint.reason->find("off_centre_arm_ratio"),
+            std::string::npos);
 }
 
 TEST(ClassifyTest, AStopRelativeToACarrierThatMovedWithItIsABoundOnlyLikely) {
