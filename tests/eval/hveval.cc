@@ -2,6 +2,7 @@
 //   hveval scan [--random N] [--noise K]
 //   hveval explore [--random N] [--noise K] [--estimator ours|paper|both]
 //                  [--only NAME] [--verbose 1]
+//                  [--fault slipping-finger|occluded-marks]
 //   hveval random-scene SEED    prints the generated scene (hv-scene/1)
 // Scores every reference scene and N seeded random scenes (stacks,
 // neighbours, cylinders and boxes, all yaws). K multiplies the sensor and
@@ -88,11 +89,14 @@ struct ExploreTally {
 
 bool g_verbose = false;
 std::string g_only;
+std::string g_fault;  // a device fault set on every scene (explore)
 
 void RunExplore(hv::scene::Scene s, double noise, hv::jobs::Estimator est, ExploreTally* t) {
   if (!g_only.empty() && s.name != g_only) return;
   s.devices.range_sensor.noise_m *= noise;
   s.devices.camera.noise_dn *= noise;
+  if (g_fault == "slipping-finger") s.devices.faults.slipping_finger = true;
+  if (g_fault == "occluded-marks") s.devices.faults.occluded_marks = 0.5;
   hv::devices::EmulatedRig rig(s);
   hv::jobs::ExploreJobOptions o;
   o.estimator = est;
@@ -249,9 +253,9 @@ int Explore(int random, double noise, const std::string& estimators) {
     for (const auto& f : files) reference.push_back(hv::scene::LoadSceneFile(f.string()));
   }
   std::printf(
-      "# explore: noise x%.1f; right = parent and class right, rail within 1 deg, axis "
+      "# explore: noise x%.1f%s%s; right = parent and class right, rail within 1 deg, axis "
       "centre within 2 mm\n",
-      noise);
+      noise, g_fault.empty() ? "" : ", fault ", g_fault.c_str());
   for (const auto& [name, est] : runs) {
     ExploreTally ref, gen;
     std::printf("# estimator %s\n", name.c_str());
@@ -288,6 +292,12 @@ int main(int argc, char** argv) {
       noise = std::atof(argv[i + 1]);
     } else if (flag == "--only") {
       g_only = argv[i + 1];
+    } else if (flag == "--fault" && mode == "explore") {
+      g_fault = argv[i + 1];
+      if (g_fault != "slipping-finger" && g_fault != "occluded-marks") {
+        std::fprintf(stderr, "hveval: --fault must be slipping-finger or occluded-marks\n");
+        return 2;
+      }
     } else if (flag == "--verbose") {
       g_verbose = std::string(argv[i + 1]) != "0";
     } else if (flag == "--estimator" && mode == "explore") {
