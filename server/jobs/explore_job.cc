@@ -761,7 +761,8 @@ struct Exploration::Impl {
                               as.verdict.next == learn::NextPush::kBoundedSide;
       const bool went_aside =
           obs.end_heading_rad && *obs.end_heading_rad > o.classify.free_heading_max_rad;
-      if ((obs.end_speed_ratio < 0.3 || obs.blocked || went_aside) && cs.motion) {
+      if ((obs.end_speed_ratio < o.classify.doubtful_ratio || obs.blocked || went_aside) &&
+          cs.motion) {
         const model::Node* n = m.FindNode(id);
         const Polygon2 moved = learn::MovePolygon(n->footprint, *cs.motion);
         for (const auto& other : m.nodes) {
@@ -774,13 +775,13 @@ struct Exploration::Impl {
           // A neighbour already known to slide freely that its marks saw
           // stay put was not pushed, so it held nothing back (random-54: a
           // bounded box at its stop beside a free one it stood flush with).
+          const bool seen_still = it != seen.end() && it->second.motion &&
+                                  it->second.motion->t.norm() < kStillNeighbourM &&
+                                  std::abs(it->second.motion->theta) < kStillNeighbourRad;
           const auto known = state.find(other.id);
-          if (it != seen.end() && it->second.motion &&
-              it->second.motion->t.norm() < kStillNeighbourM &&
-              std::abs(it->second.motion->theta) < kStillNeighbourRad && known != state.end() &&
-              known->second.verdict.settled &&
-              known->second.verdict.constraint.type == ConstraintType::kFree)
-            continue;
+          const bool known_free = known != state.end() && known->second.verdict.settled &&
+                                  known->second.verdict.constraint.type == ConstraintType::kFree;
+          if (seen_still && known_free) continue;
           const Polygon2 there = it != seen.end() && it->second.motion
                                      ? learn::MovePolygon(other.footprint, *it->second.motion)
                                      : other.footprint;
