@@ -131,6 +131,9 @@ struct EndOfContact {
   /// The angle between the centroid's way over the same stretch and the
   /// finger's, [0, pi]; nullopt: either barely moved.
   std::optional<double> heading_rad;
+  /// How far the centroid was from the finger's line at the end (world):
+  /// the arm a push meant to pass through it ended with.
+  std::optional<double> arm_m;
 };
 
 // How fast the body's centroid (tracked through the frames) moved against the
@@ -178,8 +181,11 @@ std::optional<EndOfContact> MeasureEndOfContact(const devices::PushRecord& r,
       if (sm.force_n > 0 && sm.t_s <= frames[b].t_s) last = sm.finger.head<2>();
     const Eigen::Vector2d way = last - touched_at;
     const Eigen::Vector2d normal = motion::Apply(body.path[b], centroid) - last;
-    if (way.norm() > 0 && normal.norm() > 0)
+    if (way.norm() > 0 && normal.norm() > 0) {
       e.contact_cos = way.normalized().dot(normal.normalized());
+      const Eigen::Vector2d w = way.normalized();
+      e.arm_m = std::abs(w.x() * normal.y() - w.y() * normal.x());
+    }
     const Eigen::Vector2d went = motion::Apply(mb, centroid) - motion::Apply(ma, centroid);
     if (went.norm() > kMinHeadingMotionM && way.norm() > 0)
       e.heading_rad = std::acos(std::clamp(went.normalized().dot(way.normalized()), -1.0, 1.0));
@@ -738,6 +744,7 @@ struct Exploration::Impl {
             obs.end_turn_per_m = end->turn_per_m;
             obs.end_contact_cos = end->contact_cos;
             obs.end_heading_rad = end->heading_rad;
+            obs.end_arm_m = end->arm_m;
           }
           friction_from_work = FrictionFromWork(*pushed.value, bt, n->footprint);
           // On the floor only: relative to a carrier whose per-frame turn
@@ -911,6 +918,7 @@ struct Exploration::Impl {
       learn::ChildShape shape;
       shape.centroid = motion::Apply(motion::Inverse(par_now), n->centroid.head<2>());
       shape.round = learn::IsRound(n->footprint);
+      shape.may_be_round = !shape.round && learn::MayBeRound(n->footprint);
       shape.top_seen = n->markers.size() >= 2;
       shape.friction_radius_m = MeanDistanceFromCentroid(n->footprint);
       learn::ClassifyOptions co = o.classify;

@@ -322,6 +322,10 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
       if (shape.round) {
         k.confidence = std::min(k.confidence, o.round_fixed_confidence);
         k.reason = "round and never turned: fixed, unless an axis the finger could not turn";
+      } else if (shape.may_be_round) {
+        k.confidence = std::min(k.confidence, o.round_fixed_confidence);
+        k.reason =
+            "nearly round and never turned: fixed, unless a round axis the finger could not turn";
       } else if (!shape.top_seen) {
         k.confidence = std::min(k.confidence, o.round_fixed_confidence);
         k.reason =
@@ -508,18 +512,36 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
             "; stopped only relative to a carrier that moved with it: a free child drags its "
             "carrier too";
       }
+      // A push through the centroid that passed or ended beside it, or whose
+      // end was not seen (nullopt), had a moment: a free body turns and slows.
+      auto off_centre_arm = [&](const PushObservation* p) -> std::optional<double> {
+        if (!p->end_arm_m) return std::nullopt;
+        return std::max(p->moment_arm_m, *p->end_arm_m);
+      };
       auto off_centre = [&](const PushObservation* p) {
-        return !p->blocked && p->through_centroid && shape.friction_radius_m > 0 &&
-               p->moment_arm_m > o.off_centre_arm_ratio * shape.friction_radius_m;
+        if (p->blocked || !p->through_centroid || !(shape.friction_radius_m > 0)) return false;
+        const auto arm = off_centre_arm(p);
+        return !arm || *arm > o.off_centre_arm_ratio * shape.friction_radius_m;
       };
       if (std::all_of(stops.begin(), stops.end(), off_centre) &&
           k.confidence > o.off_centre_stop_confidence) {
         k.confidence = o.off_centre_stop_confidence;
+        const PushObservation* p = stops.front();
         char buf[200];
-        std::snprintf(buf, sizeof buf,
-                      "; stopped only when pushed %.1f mm beside its centroid, where a free body "
-                      "turns and slows too",
-                      stops.front()->moment_arm_m * 1e3);
+        if (!p->end_arm_m)
+          std::snprintf(buf, sizeof buf,
+                        "; stopped only in a push through its centroid whose end was not seen, "
+                        "where a free body that turned off the finger slows too");
+        else if (p->moment_arm_m >= *p->end_arm_m)
+          std::snprintf(buf, sizeof buf,
+                        "; stopped only when pushed %.1f mm beside its centroid, where a free body "
+                        "turns and slows too",
+                        p->moment_arm_m * 1e3);
+        else
+          std::snprintf(buf, sizeof buf,
+                        "; stopped only in a push through its centroid that ended %.1f mm beside "
+                        "it (it turned under the finger), where a free body turns and slows too",
+                        *p->end_arm_m * 1e3);
         *k.reason += buf;
       }
       if (!opposite && u.size() < 3) {

@@ -53,6 +53,10 @@ struct PushObservation {
   /// and the finger's, [0, pi] (nullopt: it barely moved). A free body goes
   /// the way the finger's force points (ClassifyOptions::free_heading_max_rad).
   std::optional<double> end_heading_rad;
+  /// How far the child's centroid was from the finger's line at the end of
+  /// the contact (nullopt: not measured). A push through the centroid ends
+  /// with an arm when the body turned under the finger.
+  std::optional<double> end_arm_m;
   bool through_centroid = false;  ///< the push had (nearly) no moment
   /// The planned arm of the finger's force about the child's centroid: a push
   /// meant to go through it may have had to pass beside it (its way blocked).
@@ -93,6 +97,9 @@ struct PushObservation {
 struct ChildShape {
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  ///< world (parent frame)
   bool round = false;  ///< a disk-like footprint: a push's normal force passes its centre
+  /// Not round by IsRound, but near enough that the carving may have squared
+  /// a cylinder (MayBeRound): its stillness is no surer than a round one's.
+  bool may_be_round = false;
   /// false when its top was hidden (no marks seen on it): its footprint is
   /// the carving's guess under what covers it, so it may be round whatever it
   /// looks like.
@@ -194,7 +201,13 @@ struct ClassifyOptions {
   /// than this: at an arm a a free body turns and keeps at most
   /// c^2 / (a^2 + c^2) of the finger, less where the finger slides along a
   /// face (random-120 at 3x: a free box pushed 8.9 mm beside its centroid, c
-  /// 13.4 mm, kept 20% and was called bounded at 1.00).
+  /// 13.4 mm, kept 20% and was called bounded at 1.00). So is one whose push
+  /// ended that far beside it (PushObservation::end_arm_m), or whose end was
+  /// not seen: the body turned under the finger, and the push no longer went
+  /// through it. A finger with no grip cannot hold a free body on its line
+  /// (random-12: a free box turned off it, kept 26% and was called bounded
+  /// at 1.00); a bound that holds the centroid turns the body too, so a
+  /// bounded one often ends so as well.
   double off_centre_arm_ratio = 0.5;
   double off_centre_stop_confidence = 0.85;
   /// Marks that no rigid motion per push explains (the free fit's chi-square

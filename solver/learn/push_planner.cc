@@ -45,23 +45,14 @@ bool PlannerOptions::IsValid(std::string* why) const {
   return true;
 }
 
-bool IsRound(const Polygon2& fp) {
-  if (fp.size() < 3) return false;
+Roundness MeasureRoundness(const Polygon2& fp) {
+  Roundness out;
+  if (fp.size() < 3) return out;
   const Eigen::Vector2d c = PolygonCentroid(fp);
   double r = 0;
   for (const auto& p : fp) r = std::max(r, (p - c).norm());
   const double area = std::abs(SignedArea(fp));
-  // A disk fills the circle through its farthest point; a square fills 64% of
-  // it, a voxel disk's hull about 95%. But one ghost cell the carving left
-  // beside a cylinder moves that farthest point out: the hull of a real
-  // cylinder often fills less than 85% of the circle.
-  if (r > 0 && area / (M_PI * r * r) > 0.85) return true;
-  // So also its share of the smallest rectangle around it (one side on a
-  // hull edge; footprints are hulls): a disk fills pi/4 = 79% of it, a box's
-  // hull nearly all, and a ghost cell moves both little. Over the scans of
-  // the 40 random scenes at 1x and 3x: cylinders 79-90% (with the circle, 4
-  // of 122 missed, against 24 by the circle alone); boxes 72-100% (3 of 215,
-  // odd-shaped nodes, under 85%).
+  if (r > 0) out.circle_fill = area / (M_PI * r * r);
   double min_rect = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < fp.size(); ++i) {
     const Eigen::Vector2d e = fp[(i + 1) % fp.size()] - fp[i];
@@ -74,7 +65,30 @@ bool IsRound(const Polygon2& fp) {
     }
     min_rect = std::min(min_rect, (hi_u - lo_u) * (hi_v - lo_v));
   }
-  return min_rect > 0 && area / min_rect < 0.85;
+  if (min_rect > 0 && std::isfinite(min_rect)) out.rect_fill = area / min_rect;
+  return out;
+}
+
+bool IsRound(const Polygon2& fp) {
+  // A disk fills the circle through its farthest point; a square fills 64% of
+  // it, a voxel disk's hull about 95%. But one ghost cell the carving left
+  // beside a cylinder moves that farthest point out: the hull of a real
+  // cylinder often fills less than 85% of the circle.
+  // So also its share of the smallest rectangle around it (one side on a
+  // hull edge; footprints are hulls): a disk fills pi/4 = 79% of it, a box's
+  // hull nearly all, and a ghost cell moves both little. Over the scans of
+  // the 40 random scenes at 1x and 3x: cylinders 79-90% (with the circle, 4
+  // of 122 missed, against 24 by the circle alone); boxes 72-100% (3 of 215,
+  // odd-shaped nodes, under 85%).
+  const Roundness r = MeasureRoundness(fp);
+  return r.circle_fill > 0.85 || r.rect_fill < 0.85;
+}
+
+bool MayBeRound(const Polygon2& fp) {
+  // The cylinders IsRound missed over 120 random scenes filled 81-84% of the
+  // circle or 85-87% of the rectangle; 2 of about 300 boxes fell in that band.
+  const Roundness r = MeasureRoundness(fp);
+  return r.circle_fill > 0.80 || r.rect_fill < 0.875;
 }
 
 Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const PushIntent& intent,

@@ -54,7 +54,21 @@ struct PushPlan {
 Result<PushPlan> PlanPush(const model::Model& model, const std::string& object,
                           const PushIntent& intent, const PlannerOptions& options = {});
 
+/// How disk-like a footprint (a convex hull) is: its area over that of the
+/// circle through its farthest point from the centroid (a disk 1, a square
+/// 0.64), and over that of the smallest rectangle around it (a disk pi/4, a
+/// box 1).
+struct Roundness {
+  double circle_fill = 0.0;
+  double rect_fill = 1.0;
+};
+Roundness MeasureRoundness(const Polygon2& footprint);
+
 /// True when the footprint is disk-like (a push's normal force passes its centre).
 bool IsRound(const Polygon2& footprint);
+/// True when it is near enough a disk's that the carving may have squared a
+/// cylinder's (IsRound's margin, widened): what rests on its not being round
+/// is not sure.
+bool MayBeRound(const Polygon2& footprint);
 
 }  // namespace hv::learn

@@ -295,6 +295,31 @@ TEST(ExploreTest, FaultsNeverGiveAConfidentWrongClass) {
   }
 }
 
+TEST(ExploreTest, AFingerWithNoGripGivesNoConfidentWrongClass) {
+  // The scenes (as hveval random-scene made them) where a finger with no
+  // grip gave a confident wrong class, each at 1.00 or 0.99 before:
+  //  - random-12, random-113: a free box pushed through its centroid turned
+  //    off the finger's line (nothing holds it on it), slowed, and was called
+  //    bounded; the push ended 28 mm beside the centroid, or its end was not
+  //    seen;
+  //  - random-25: a pinned cylinder whose hull the carving squared (86% of
+  //    its rectangle) never turned, as no round axis can under a normal
+  //    force alone, and was called fixed.
+  for (const char* file : {"random-12-free-box-a-finger-with-no-grip-turns-off.json",
+                           "random-113-free-box-on-a-free-box-a-finger-with-no-grip-turns-off.json",
+                           "random-25-nearly-round-pinned-cylinder.json"}) {
+    scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/" + file);
+    s.devices.faults.slipping_finger = true;
+    const Explored e = Explore(s);
+    EXPECT_EQ(e.score.ConfidentlyWrong(), 0) << file;
+    for (const auto& a : e.score.arcs) {
+      if (a.Right(kRailTolRad, kAxisTolM)) continue;
+      EXPECT_LT(a.confidence, 0.9) << file << " " << a.truth_id << ": true " << ToString(a.truth)
+                                   << ", found " << ToString(a.found);
+    }
+  }
+}
+
 TEST(ExploreTest, ACameraThatFailsMidwayLeavesTheRestUnknownWithTheReason) {
   const scene::Scene s = scene::DefaultScene();
   devices::EmulatedRig rig(s);

@@ -183,20 +183,29 @@ TEST(ClassifyTest, StillnessIsFixedOnlyAfterTwoDirections) {
   EXPECT_TRUE(two.settled);
   EXPECT_EQ(two.constraint.type, ConstraintType::kFixed);
   EXPECT_GT(two.constraint.confidence, 0.9);
-  // A round object's stillness may be an axis the finger never turned.
-  const auto round = ClassifyByModelSelection(
-      {Observe({}, {1, 0}, &rng), Observe({}, {0, 1}, &rng)}, {{0.1, 0.05}, true}, Options());
-  EXPECT_EQ(round.constraint.type, ConstraintType::kFixed);
-  EXPECT_LE(round.constraint.confidence, 0.5);
-  // So may a body whose top was hidden: its footprint is the carving's guess
+  // Still under two pushes, but maybe an axis the finger never turned: fixed
+  // at most 0.5, with the reason.
+  auto expect_fixed_only_maybe = [&](const ChildShape& shape, const char* why) {
+    const auto v = ClassifyByModelSelection({Observe({}, {1, 0}, &rng), Observe({}, {0, 1}, &rng)},
+                                            shape, Options());
+    EXPECT_EQ(v.constraint.type, ConstraintType::kFixed) << why;
+    EXPECT_LE(v.constraint.confidence, 0.5) << why;
+    ASSERT_TRUE(v.constraint.reason) << why;
+    EXPECT_NE(v.constraint.reason->find(why), std::string::npos) << *v.constraint.reason;
+  };
+  // A round object: only friction turns an axis.
+  expect_fixed_only_maybe({{0.1, 0.05}, true}, "round and never turned");
+  // A body whose top was hidden: its footprint is the carving's guess
   // (random-7 at 3x noise: a covered axis cylinder looked square, fixed at 0.98).
   learn::ChildShape hidden = Box();
   hidden.top_seen = false;
-  const auto covered = ClassifyByModelSelection(
-      {Observe({}, {1, 0}, &rng), Observe({}, {0, 1}, &rng)}, hidden, Options());
-  EXPECT_EQ(covered.constraint.type, ConstraintType::kFixed);
-  EXPECT_LE(covered.constraint.confidence, 0.5);
-  EXPECT_NE(covered.constraint.reason->find("hidden"), std::string::npos);
+  expect_fixed_only_maybe(hidden, "hidden");
+  // One nearly round, which the carving may have squared (random-25 under a
+  // finger with no grip: a pinned cylinder whose hull filled 86% of its
+  // rectangle, fixed at 0.99).
+  learn::ChildShape nearly = Box();
+  nearly.may_be_round = true;
+  expect_fixed_only_maybe(nearly, "nearly round");
 }
 
 TEST(ClassifyTest, AStallWithAMomentIsCheckedThroughTheCentroidBeforeItCountsAsABound) {
@@ -435,6 +444,7 @@ TEST(ClassifyTest, AStopOnlyInACheckPushThatPassedBesideTheCentroidIsABoundOnlyL
   check.end_speed_ratio = 0.2;
   check.finger_travel_m = 0.05;
   check.moment_arm_m = 0.0089;
+  check.end_arm_m = 0.002;
   ChildShape shape = Box();
   shape.friction_radius_m = 0.0134;
   const auto beside = ClassifyByModelSelection({turned, check}, shape, Options());
@@ -442,7 +452,23 @@ TEST(ClassifyTest, AStopOnlyInACheckPushThatPassedBesideTheCentroidIsABoundOnlyL
   EXPECT_NEAR(beside.constraint.confidence, Options().off_centre_stop_confidence, 1e-9);
   ASSERT_TRUE(beside.constraint.reason);
   EXPECT_NE(beside.constraint.reason->find("8.9 mm beside its centroid"), std::string::npos);
-  // Straight through it, or stopped by the force limit: as sure as the fit.
+  // Planned through it, but it turned under the finger and the push ended
+  // beside it (random-12 under a finger with no grip: 28 mm, c 24.6 mm), or
+  // its end was not seen: no surer.
+  PushObservation ended_beside = check, end_unseen = check;
+  ended_beside.moment_arm_m = 0.0006;
+  ended_beside.end_arm_m = 0.0283;
+  end_unseen.moment_arm_m = 0.0006;
+  end_unseen.end_arm_m.reset();
+  const auto turned_off = ClassifyByModelSelection({turned, ended_beside}, shape, Options());
+  EXPECT_EQ(turned_off.constraint.type, ConstraintType::kBounded);
+  EXPECT_NEAR(turned_off.constraint.confidence, Options().off_centre_stop_confidence, 1e-9);
+  EXPECT_NE(turned_off.constraint.reason->find("ended 28.3 mm beside it"), std::string::npos);
+  const auto unseen = ClassifyByModelSelection({turned, end_unseen}, shape, Options());
+  EXPECT_NEAR(unseen.constraint.confidence, Options().off_centre_stop_confidence, 1e-9);
+  EXPECT_NE(unseen.constraint.reason->find("end was not seen"), std::string::npos);
+  // Straight through it to the end, or stopped by the force limit: as sure
+  // as the fit.
   PushObservation straight = check, blocked = check;
   straight.moment_arm_m = 0.001;
   blocked.blocked = true;
@@ -752,6 +778,12 @@ TEST(PlannerTest, RoundnessTellsDisksFromSquares) {
   for (int k = 0; k < 40; ++k) disk.emplace_back(std::cos(k * M_PI / 20), std::sin(k * M_PI / 20));
   EXPECT_TRUE(IsRound(disk));
   EXPECT_FALSE(IsRound(square));
+  EXPECT_TRUE(MayBeRound(disk));
+  EXPECT_FALSE(MayBeRound(square));
+  EXPECT_NEAR(MeasureRoundness(disk).circle_fill, 1.0, 0.01);
+  EXPECT_NEAR(MeasureRoundness(disk).rect_fill, M_PI / 4, 0.01);
+  EXPECT_NEAR(MeasureRoundness(square).circle_fill, 2 / M_PI, 1e-9);
+  EXPECT_NEAR(MeasureRoundness(square).rect_fill, 1.0, 1e-9);
 }
 
 // A ghost cell the carving left beside a cylinder moves the hull's farthest
