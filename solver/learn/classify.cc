@@ -274,6 +274,10 @@ bool WentAside(const PushObservation& p, const ClassifyOptions& o) {
          *p.end_heading_rad > o.free_heading_max_rad;
 }
 
+// A push that slid a body less than this (some 200 sigmas of a mark) may have
+// passed it by: it tells nothing of the line it slides along.
+constexpr double kTellingSlideM = 0.001;
+
 // Where the child's centroid was after each usable push, relative to where it
 // is now (the last), going back through each push's motion.
 std::vector<Eigen::Vector2d> CentroidOffsets(const std::vector<model::Motion2>& motions,
@@ -336,9 +340,18 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
     }
     case ConstraintType::kRail: {
       k.direction = c.rail_dir.normalized();
+      // Only a push that slid it or that it stood against tells a round rail
+      // from a round free body: the finger may pass one by (random-26 under a
+      // finger with no grip: it slid round a cylinder, which moved 0.1 mm).
+      const auto at = CentroidOffsets(c.motions, shape.centroid);
+      int telling = 0;
       double deviation = 0;
-      for (const auto* p : u) deviation = std::max(deviation, LineAngle(p->direction, k.direction));
-      if (shape.round && u.size() < 2 && deviation < 10 * M_PI / 180)
+      for (std::size_t i = 0; i < u.size(); ++i) {
+        if (!u[i]->blocked && (at[i + 1] - at[i]).norm() < kTellingSlideM) continue;
+        ++telling;
+        deviation = std::max(deviation, LineAngle(u[i]->direction, k.direction));
+      }
+      if (shape.round && telling < 2 && deviation < 10 * M_PI / 180)
         return unsettled(NextPush::kOtherDirection,
                          "slid straight along the push without turning: a rail, or a round free "
                          "object the finger could not turn; needs a push in another direction");
@@ -523,26 +536,50 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         const auto arm = off_centre_arm(p);
         return !arm || *arm > o.off_centre_arm_ratio * shape.friction_radius_m;
       };
-      if (std::all_of(stops.begin(), stops.end(), off_centre) &&
-          k.confidence > o.off_centre_stop_confidence) {
-        k.confidence = o.off_centre_stop_confidence;
-        const PushObservation* p = stops.front();
-        char buf[200];
-        if (!p->end_arm_m)
-          std::snprintf(buf, sizeof buf,
-                        "; stopped only in a push through its centroid whose end was not seen, "
-                        "where a free body that turned off the finger slows too");
-        else if (p->moment_arm_m >= *p->end_arm_m)
-          std::snprintf(buf, sizeof buf,
-                        "; stopped only when pushed %.1f mm beside its centroid, where a free body "
-                        "turns and slows too",
-                        p->moment_arm_m * 1e3);
-        else
-          std::snprintf(buf, sizeof buf,
-                        "; stopped only in a push through its centroid that ended %.1f mm beside "
-                        "it (it turned under the finger), where a free body turns and slows too",
-                        *p->end_arm_m * 1e3);
-        *k.reason += buf;
+      // No force a finger exerts points more than 90 degrees from its way, so
+      // a free body's centroid goes off at less than that only by the finger's
+      // grip (random-90 and random-97 at 3x under a finger with no grip: 78
+      // and 81 degrees, free, called bounded at 1.00).
+      auto aside_within_reach = [&](const PushObservation* p) {
+        return WentAside(*p, o) && !p->blocked && !(p->end_speed_ratio < o.stall_ratio) &&
+               !TurnedWhileHeld(*p, shape, o) && *p->end_heading_rad <= M_PI / 2;
+      };
+      // Each stop is one a free body could also have made: no surer than the
+      // weakest kind among them.
+      if (std::all_of(stops.begin(), stops.end(), [&](const PushObservation* p) {
+            return off_centre(p) || aside_within_reach(p);
+          })) {
+        const auto beside = std::find_if(stops.begin(), stops.end(), off_centre);
+        const auto aside = std::find_if(stops.begin(), stops.end(), aside_within_reach);
+        double limit = 1.0;
+        if (beside != stops.end()) limit = std::min(limit, o.off_centre_stop_confidence);
+        if (aside != stops.end()) limit = std::min(limit, o.aside_stop_confidence);
+        const bool capped = k.confidence > limit;
+        if (capped) k.confidence = limit;
+        if (capped && beside != stops.end()) {
+          const PushObservation* p = *beside;
+          char buf[200];
+          if (!p->end_arm_m)
+            std::snprintf(buf, sizeof buf,
+                          "; stopped in a push through its centroid whose end was not seen, "
+                          "where a free body that turned off the finger slows too");
+          else if (p->moment_arm_m >= *p->end_arm_m)
+            std::snprintf(buf, sizeof buf,
+                          "; stopped when pushed %.1f mm beside its centroid, where a free body "
+                          "turns and slows too",
+                          p->moment_arm_m * 1e3);
+          else
+            std::snprintf(buf, sizeof buf,
+                          "; stopped in a push through its centroid that ended %.1f mm beside "
+                          "it (it turned under the finger), where a free body turns and slows too",
+                          *p->end_arm_m * 1e3);
+          *k.reason += buf;
+        }
+        if (capped && aside != stops.end()) {
+          *k.reason +=
+              "; under 90 degrees, which a free body pushed by a finger with no grip also "
+              "reaches";
+        }
       }
       if (!opposite && u.size() < 3) {
         v.settled = false;
@@ -644,6 +681,8 @@ bool ClassifyOptions::IsValid(std::string* why) const {
     return bad("off_centre_arm_ratio must be finite and > 0");
   if (!(off_centre_stop_confidence >= 0 && off_centre_stop_confidence <= 1))
     return bad("off_centre_stop_confidence must be in [0, 1]");
+  if (!(aside_stop_confidence >= 0 && aside_stop_confidence <= 1))
+    return bad("aside_stop_confidence must be in [0, 1]");
   return true;
 }
 

@@ -187,6 +187,11 @@ struct ClassifyOptions {
   /// least 5% of the finger: free objects at most 1.13 rad, bounded ones at
   /// their stop up to pi, 1.2 or more for 47 of them (pi: never).
   double free_heading_max_rad = 1.3;
+  /// A stop seen only so, at no more than 90 degrees, is a bound no surer
+  /// than this: the 63 degrees rest on the finger's grip, and a finger with
+  /// none pushes along the face normal, up to 90 degrees off its way (no
+  /// force it exerts points farther).
+  double aside_stop_confidence = 0.85;
   double bound_range_m = 0.025;
   /// A stop seen only relative to a carrier that moved more than
   /// `dragged_carrier_m` with it is a bound no surer than this. A free child

@@ -373,6 +373,66 @@ TEST(ClassifyTest, ACentroidThatWentOffToTheSideOfThePushMetABound) {
       std::string::npos);
 }
 
+TEST(ClassifyTest, ACentroidThatWentOffAtUnder90DegreesIsABoundOnlyLikely) {
+  // The 75 degrees rest on the finger's grip: one with none pushes along the
+  // face normal, up to 90 degrees off its way (random-90 at 3x under a finger
+  // with no grip: a free box went off at 78 degrees, called bounded at 1.00).
+  std::mt19937_64 rng(32);
+  PushObservation aside = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.01, 0}), {1, 0}, &rng);
+  aside.end_speed_ratio = 0.4;
+  aside.end_heading_rad = 78 * M_PI / 180;
+  const auto v = ClassifyByModelSelection({aside}, Box(), Options());
+  ExpectBoundedWithTheOtherSideNext(v);
+  EXPECT_NEAR(v.constraint.confidence, Options().aside_stop_confidence, 1e-9);
+  ASSERT_TRUE(v.constraint.reason);
+  EXPECT_NE(v.constraint.reason->find("no grip"), std::string::npos) << *v.constraint.reason;
+  // Beyond 90 degrees no finger's force points: as sure as the fit. So is
+  // one whose other side the force limit stopped too.
+  PushObservation beyond = aside;
+  beyond.end_heading_rad = 100 * M_PI / 180;
+  model::Motion2 back;
+  back.t = {-0.004, 0};
+  PushObservation blocked = Observe(back, {-1, 0}, &rng);
+  blocked.blocked = true;
+  EXPECT_GT(ClassifyByModelSelection({beyond}, Box(), Options()).constraint.confidence, 0.99);
+  EXPECT_GT(ClassifyByModelSelection({aside, blocked}, Box(), Options()).constraint.confidence,
+            0.99);
+  ClassifyOptions bad = Options();
+  bad.aside_stop_confidence = 1.5;
+  EXPECT_NE(ClassifyByModelSelection({aside}, Box(), bad)
+                .constraint.reason->find("aside_stop_confidence"),
+            std::string::npos);
+}
+
+TEST(ClassifyTest, APushTheFingerPassedByDoesNotTellARoundRail) {
+  // random-26 under a finger with no grip: pushed across, the finger slid
+  // round a free cylinder (it moved 0.1 mm); pushed through its centroid, it
+  // slid straight along the push, as a rail or a free disk does. Only a push
+  // that slid it or that it stood against tells them apart.
+  std::mt19937_64 rng(33);
+  model::Motion2 nudge, slide;
+  nudge.t = {0, 0.0001};  // along the rail, so a rail explains it
+  slide.t = {0, 0.03};
+  ChildShape disk = Box();
+  disk.round = true;
+  PushObservation passed = Observe(nudge, {1, 0}, &rng);
+  passed.finger_travel_m = 0.01;
+  PushObservation along = Observe(slide, {0, 1}, &rng);
+  along.through_centroid = true;
+  const auto v = ClassifyByModelSelection({passed, along}, disk, Options());
+  EXPECT_FALSE(v.settled);
+  EXPECT_EQ(v.constraint.type, ConstraintType::kUnknown);
+  EXPECT_EQ(v.next, NextPush::kOtherDirection);
+  ASSERT_TRUE(v.constraint.reason);
+  EXPECT_NE(v.constraint.reason->find("round free object"), std::string::npos);
+  // Stopped by the force limit across it: a rail.
+  PushObservation stood = passed;
+  stood.blocked = true;
+  const auto rail = ClassifyByModelSelection({stood, along}, disk, Options());
+  EXPECT_TRUE(rail.settled);
+  EXPECT_EQ(rail.constraint.type, ConstraintType::kRail);
+}
+
 TEST(ClassifyTest, APushWithAMomentThatAllButStoppedMetABound) {
   // A free object turning under the finger keeps a few tenths of its speed;
   // one whose centroid nearly stopped was held.
