@@ -188,9 +188,10 @@ struct ClassifyOptions {
   /// their stop up to pi, 1.2 or more for 47 of them (pi: never).
   double free_heading_max_rad = 1.3;
   /// A stop seen only so, at no more than 90 degrees, is a bound no surer
-  /// than this: the 63 degrees rest on the finger's grip, and a finger with
-  /// none pushes along the face normal, up to 90 degrees off its way (no
-  /// force it exerts points farther).
+  /// than this: the cone above rests on the finger's grip (90 degrees less
+  /// its friction angle), and a finger with none pushes along the face
+  /// normal, up to 90 degrees off its way (no force a finger exerts points
+  /// farther: it does work on what it pushes).
   double aside_stop_confidence = 0.85;
   double bound_range_m = 0.025;
   /// A stop seen only relative to a carrier that moved more than

@@ -85,8 +85,10 @@ bool IsRound(const Polygon2& fp) {
 }
 
 bool MayBeRound(const Polygon2& fp) {
-  // The cylinders IsRound missed over 120 random scenes filled 81-84% of the
-  // circle or 85-87% of the rectangle; 2 of about 300 boxes fell in that band.
+  // Over the scans of 120 random scenes at 1x, IsRound missed 3 of 165
+  // cylinder nodes: they filled 86-87% of their rectangle (81-84% of the
+  // circle), as did a fourth (85%) under a finger with no grip; 2 of 328 box
+  // nodes fall in that band.
   const Roundness r = MeasureRoundness(fp);
   return r.circle_fill > 0.80 || r.rect_fill < 0.875;
 }
