@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 
@@ -544,15 +546,28 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         return WentAside(*p, o) && !p->blocked && !(p->end_speed_ratio < o.stall_ratio) &&
                !TurnedWhileHeld(*p, shape, o) && *p->end_heading_rad <= M_PI / 2;
       };
+      // A push through the centroid whose centroid went off the finger's way
+      // (but not beyond 90 degrees) met a face oblique to it, beyond the
+      // finger's grip: the force missed the centroid, and a free body turns
+      // and slows (random-100 at 3x under a finger with no grip: 35 degrees,
+      // 25% of the finger, bounded at 1.00).
+      auto off_line = [&](const PushObservation* p) {
+        return !p->blocked && p->through_centroid && p->end_heading_rad &&
+               *p->end_heading_rad > o.off_line_heading_rad && *p->end_heading_rad <= M_PI / 2;
+      };
       // Each stop is one a free body could also have made: no surer than the
       // weakest kind among them.
       if (std::all_of(stops.begin(), stops.end(), [&](const PushObservation* p) {
-            return off_centre(p) || aside_within_reach(p);
+            return off_centre(p) || off_line(p) || aside_within_reach(p);
           })) {
         const auto beside = std::find_if(stops.begin(), stops.end(), off_centre);
         const auto aside = std::find_if(stops.begin(), stops.end(), aside_within_reach);
+        const auto oblique =
+            std::find_if(stops.begin(), stops.end(),
+                         [&](const PushObservation* p) { return off_line(p) && !off_centre(p); });
         double limit = 1.0;
-        if (beside != stops.end()) limit = std::min(limit, o.off_centre_stop_confidence);
+        if (beside != stops.end() || oblique != stops.end())
+          limit = std::min(limit, o.off_centre_stop_confidence);
         if (aside != stops.end()) limit = std::min(limit, o.aside_stop_confidence);
         const bool capped = k.confidence > limit;
         if (capped) k.confidence = limit;
@@ -574,6 +589,12 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
                           "it (it turned under the finger), where a free body turns and slows too",
                           *p->end_arm_m * 1e3);
           *k.reason += buf;
+        }
+        if (capped && oblique != stops.end()) {
+          *k.reason += "; stopped in a push through its centroid whose centroid went off at " +
+                       std::to_string(static_cast<int>(
+                           std::lround(*(*oblique)->end_heading_rad * 180 / M_PI))) +
+                       " degrees: a face oblique to the finger, whose force missed the centroid";
         }
         if (capped && aside != stops.end()) {
           *k.reason +=
@@ -681,6 +702,8 @@ bool ClassifyOptions::IsValid(std::string* why) const {
     return bad("off_centre_arm_ratio must be finite and > 0");
   if (!(off_centre_stop_confidence >= 0 && off_centre_stop_confidence <= 1))
     return bad("off_centre_stop_confidence must be in [0, 1]");
+  if (!(off_line_heading_rad > 0 && off_line_heading_rad <= M_PI / 2))
+    return bad("off_line_heading_rad must be in (0, pi/2]");
   if (!(aside_stop_confidence >= 0 && aside_stop_confidence <= 1))
     return bad("aside_stop_confidence must be in [0, 1]");
   return true;

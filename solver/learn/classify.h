@@ -216,6 +216,10 @@ struct ClassifyOptions {
   /// bounded one often ends so as well.
   double off_centre_arm_ratio = 0.5;
   double off_centre_stop_confidence = 0.85;
+  /// So is one whose centroid went off at more than this (and at most 90
+  /// degrees) to the finger's way: the finger met a face oblique to it,
+  /// beyond its grip, and the force missed the centroid.
+  double off_line_heading_rad = 0.35;
   /// Marks that no rigid motion per push explains (the free fit's chi-square
   /// per degree of freedom above `max_rigid_misfit`) are not one body: most
   /// often two objects the scan took as one, with too few marks on one of

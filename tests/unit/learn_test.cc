@@ -527,6 +527,17 @@ TEST(ClassifyTest, AStopOnlyInACheckPushThatPassedBesideTheCentroidIsABoundOnlyL
   const auto unseen = ClassifyByModelSelection({turned, end_unseen}, shape, Options());
   EXPECT_NEAR(unseen.constraint.confidence, Options().off_centre_stop_confidence, 1e-9);
   EXPECT_NE(unseen.constraint.reason->find("end was not seen"), std::string::npos);
+  // Through it to the end, but its centroid went off at 35 degrees: the face
+  // was oblique to the finger, and the force missed the centroid (random-100
+  // at 3x under a finger with no grip).
+  PushObservation oblique = check;
+  oblique.moment_arm_m = 0.0;
+  oblique.end_heading_rad = 35 * M_PI / 180;
+  const auto slanted = ClassifyByModelSelection({turned, oblique}, shape, Options());
+  EXPECT_EQ(slanted.constraint.type, ConstraintType::kBounded);
+  EXPECT_NEAR(slanted.constraint.confidence, Options().off_centre_stop_confidence, 1e-9);
+  EXPECT_NE(slanted.constraint.reason->find("went off at 35 degrees"), std::string::npos)
+      << *slanted.constraint.reason;
   // Straight through it to the end, or stopped by the force limit: as sure
   // as the fit.
   PushObservation straight = check, blocked = check;
@@ -534,6 +545,11 @@ TEST(ClassifyTest, AStopOnlyInACheckPushThatPassedBesideTheCentroidIsABoundOnlyL
   blocked.blocked = true;
   for (const auto& p : {straight, blocked})
     EXPECT_GT(ClassifyByModelSelection({turned, p}, shape, Options()).constraint.confidence, 0.99);
+  ClassifyOptions oblique_bad = Options();
+  oblique_bad.off_line_heading_rad = 2;
+  EXPECT_NE(ClassifyByModelSelection({turned, check}, shape, oblique_bad)
+                .constraint.reason->find("off_line_heading_rad"),
+            std::string::npos);
   ClassifyOptions bad = Options();
   bad.off_centre_arm_ratio = 0;
   EXPECT_NE(ClassifyByModelSelection({turned, check}, shape, bad)
