@@ -182,8 +182,8 @@ std::optional<EndOfContact> MeasureEndOfContact(const devices::PushRecord& r,
     const Eigen::Vector2d way = last - touched_at;
     const Eigen::Vector2d normal = motion::Apply(body.path[b], centroid) - last;
     if (way.norm() > 0 && normal.norm() > 0) {
-      e.contact_cos = way.normalized().dot(normal.normalized());
       const Eigen::Vector2d w = way.normalized();
+      e.contact_cos = w.dot(normal.normalized());
       e.arm_m = std::abs(w.x() * normal.y() - w.y() * normal.x());
     }
     const Eigen::Vector2d went = motion::Apply(mb, centroid) - motion::Apply(ma, centroid);

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <sstream>
 
@@ -276,6 +275,92 @@ bool WentAside(const PushObservation& p, const ClassifyOptions& o) {
          *p.end_heading_rad > o.free_heading_max_rad;
 }
 
+// A heading in whole degrees, for reasons.
+std::string Degrees(double rad) {
+  return std::to_string(static_cast<int>(std::lround(rad * 180 / M_PI)));
+}
+
+// No force a finger exerts points farther than this from its way: it does
+// work on what it pushes.
+constexpr double kFingerForceMaxRad = M_PI / 2;
+
+// Whether a push's stop was seen only in its centroid's going aside (not the
+// force limit, not a stall).
+bool WentAsideOnly(const PushObservation& p, const ClassifyOptions& o) {
+  return WentAside(p, o) && !p.blocked && !(p.end_speed_ratio < o.stall_ratio);
+}
+
+// Caps a bound whose every stop is one a free body could also have made at
+// the weakest kind among them, and says why:
+//  - a push through the centroid that passed or ended beside it, or whose
+//    end was not seen: it had a moment, and a free body turns and slows;
+//  - one whose centroid went off the finger's way (but not beyond 90
+//    degrees): it met a face oblique to the finger, beyond its grip, and the
+//    force missed the centroid (random-100 at 3x under a finger with no grip:
+//    35 degrees, 25% of the finger, bounded at 1.00);
+//  - a push with a moment whose centroid went off at 90 degrees or less: a
+//    free body goes so only by the finger's grip (random-90 and random-97 at
+//    3x under a finger with no grip: 78 and 81 degrees, bounded at 1.00).
+void CapStopsAFreeBodyCouldMake(const std::vector<const PushObservation*>& stops,
+                                const ChildShape& shape, const ClassifyOptions& o,
+                                model::Constraint* k) {
+  auto off_centre = [&](const PushObservation* p) {
+    if (p->blocked || !p->through_centroid || !(shape.friction_radius_m > 0)) return false;
+    return !p->end_arm_m || std::max(p->moment_arm_m, *p->end_arm_m) >
+                                o.off_centre_arm_ratio * shape.friction_radius_m;
+  };
+  auto off_line = [&](const PushObservation* p) {
+    return !p->blocked && p->through_centroid && p->end_heading_rad &&
+           *p->end_heading_rad > o.off_line_heading_rad &&
+           *p->end_heading_rad <= kFingerForceMaxRad;
+  };
+  auto aside_within_reach = [&](const PushObservation* p) {
+    return WentAsideOnly(*p, o) && !TurnedWhileHeld(*p, shape, o) &&
+           *p->end_heading_rad <= kFingerForceMaxRad;
+  };
+  if (!std::all_of(stops.begin(), stops.end(), [&](const PushObservation* p) {
+        return off_centre(p) || off_line(p) || aside_within_reach(p);
+      }))
+    return;
+  const auto beside = std::find_if(stops.begin(), stops.end(), off_centre);
+  const auto aside = std::find_if(stops.begin(), stops.end(), aside_within_reach);
+  const auto oblique = std::find_if(stops.begin(), stops.end(), [&](const PushObservation* p) {
+    return off_line(p) && !off_centre(p);
+  });
+  double limit = 1.0;
+  if (beside != stops.end() || oblique != stops.end())
+    limit = std::min(limit, o.off_centre_stop_confidence);
+  if (aside != stops.end()) limit = std::min(limit, o.aside_stop_confidence);
+  if (!(k->confidence > limit)) return;
+  k->confidence = limit;
+  std::string& why = *k->reason;
+  if (beside != stops.end()) {
+    const PushObservation* p = *beside;
+    char buf[200];
+    if (!p->end_arm_m)
+      std::snprintf(buf, sizeof buf,
+                    "; stopped in a push through its centroid whose end was not seen, where a "
+                    "free body that turned off the finger slows too");
+    else if (p->moment_arm_m >= *p->end_arm_m)
+      std::snprintf(buf, sizeof buf,
+                    "; stopped when pushed %.1f mm beside its centroid, where a free body turns "
+                    "and slows too",
+                    p->moment_arm_m * 1e3);
+    else
+      std::snprintf(buf, sizeof buf,
+                    "; stopped in a push through its centroid that ended %.1f mm beside it (it "
+                    "turned under the finger), where a free body turns and slows too",
+                    *p->end_arm_m * 1e3);
+    why += buf;
+  }
+  if (oblique != stops.end())
+    why += "; stopped in a push through its centroid whose centroid went off at " +
+           Degrees(*(*oblique)->end_heading_rad) +
+           " degrees: a face oblique to the finger, whose force missed the centroid";
+  if (aside != stops.end())
+    why += "; under 90 degrees, which a free body pushed by a finger with no grip also reaches";
+}
+
 // A push that slid a body less than this (some 200 sigmas of a mark) may have
 // passed it by: it tells nothing of the line it slides along.
 constexpr double kTellingSlideM = 0.001;
@@ -325,18 +410,19 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
                          "did not move when pushed along " + Vec(last_dir) +
                              ": fixed, or a rail across that push; needs a push in another "
                              "direction");
-      if (shape.round) {
+      // Stillness that may be an axis the finger could not turn.
+      const char* maybe_axis =
+          shape.round ? "round and never turned: fixed, unless an axis the finger could not turn"
+          : shape.may_be_round
+              ? "nearly round and never turned: fixed, unless a round axis the finger could not "
+                "turn"
+          : !shape.top_seen
+              ? "never turned, and its top is hidden, so it may be round: fixed, unless an axis "
+                "the finger could not turn"
+              : nullptr;
+      if (maybe_axis) {
         k.confidence = std::min(k.confidence, o.round_fixed_confidence);
-        k.reason = "round and never turned: fixed, unless an axis the finger could not turn";
-      } else if (shape.may_be_round) {
-        k.confidence = std::min(k.confidence, o.round_fixed_confidence);
-        k.reason =
-            "nearly round and never turned: fixed, unless a round axis the finger could not turn";
-      } else if (!shape.top_seen) {
-        k.confidence = std::min(k.confidence, o.round_fixed_confidence);
-        k.reason =
-            "never turned, and its top is hidden, so it may be round: fixed, unless an axis the "
-            "finger could not turn";
+        k.reason = maybe_axis;
       }
       break;
     }
@@ -510,14 +596,12 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         for (std::size_t j = i + 1; j < stops.size(); ++j)
           opposite = opposite || stops[i]->direction.dot(stops[j]->direction) < -0.5;
       k.reason = "bounded: limits are the offsets seen so far";
-      for (const PushObservation* p : stops)
-        if (WentAside(*p, o) && !p->blocked && !(p->end_speed_ratio < o.stall_ratio)) {
-          *k.reason +=
-              "; its centroid went off at " +
-              std::to_string(static_cast<int>(std::lround(*p->end_heading_rad * 180 / M_PI))) +
-              " degrees to the push: held along it";
-          break;
-        }
+      const auto aside = std::find_if(stops.begin(), stops.end(), [&](const PushObservation* p) {
+        return WentAsideOnly(*p, o);
+      });
+      if (aside != stops.end())
+        *k.reason += "; its centroid went off at " + Degrees(*(*aside)->end_heading_rad) +
+                     " degrees to the push: held along it";
       if (std::all_of(
               stops.begin(), stops.end(),
               [&](const PushObservation* p) { return p->carrier_moved_m > o.dragged_carrier_m; }) &&
@@ -527,81 +611,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
             "; stopped only relative to a carrier that moved with it: a free child drags its "
             "carrier too";
       }
-      // A push through the centroid that passed or ended beside it, or whose
-      // end was not seen (nullopt), had a moment: a free body turns and slows.
-      auto off_centre_arm = [&](const PushObservation* p) -> std::optional<double> {
-        if (!p->end_arm_m) return std::nullopt;
-        return std::max(p->moment_arm_m, *p->end_arm_m);
-      };
-      auto off_centre = [&](const PushObservation* p) {
-        if (p->blocked || !p->through_centroid || !(shape.friction_radius_m > 0)) return false;
-        const auto arm = off_centre_arm(p);
-        return !arm || *arm > o.off_centre_arm_ratio * shape.friction_radius_m;
-      };
-      // No force a finger exerts points more than 90 degrees from its way, so
-      // a free body's centroid goes off at less than that only by the finger's
-      // grip (random-90 and random-97 at 3x under a finger with no grip: 78
-      // and 81 degrees, free, called bounded at 1.00).
-      auto aside_within_reach = [&](const PushObservation* p) {
-        return WentAside(*p, o) && !p->blocked && !(p->end_speed_ratio < o.stall_ratio) &&
-               !TurnedWhileHeld(*p, shape, o) && *p->end_heading_rad <= M_PI / 2;
-      };
-      // A push through the centroid whose centroid went off the finger's way
-      // (but not beyond 90 degrees) met a face oblique to it, beyond the
-      // finger's grip: the force missed the centroid, and a free body turns
-      // and slows (random-100 at 3x under a finger with no grip: 35 degrees,
-      // 25% of the finger, bounded at 1.00).
-      auto off_line = [&](const PushObservation* p) {
-        return !p->blocked && p->through_centroid && p->end_heading_rad &&
-               *p->end_heading_rad > o.off_line_heading_rad && *p->end_heading_rad <= M_PI / 2;
-      };
-      // Each stop is one a free body could also have made: no surer than the
-      // weakest kind among them.
-      if (std::all_of(stops.begin(), stops.end(), [&](const PushObservation* p) {
-            return off_centre(p) || off_line(p) || aside_within_reach(p);
-          })) {
-        const auto beside = std::find_if(stops.begin(), stops.end(), off_centre);
-        const auto aside = std::find_if(stops.begin(), stops.end(), aside_within_reach);
-        const auto oblique =
-            std::find_if(stops.begin(), stops.end(),
-                         [&](const PushObservation* p) { return off_line(p) && !off_centre(p); });
-        double limit = 1.0;
-        if (beside != stops.end() || oblique != stops.end())
-          limit = std::min(limit, o.off_centre_stop_confidence);
-        if (aside != stops.end()) limit = std::min(limit, o.aside_stop_confidence);
-        const bool capped = k.confidence > limit;
-        if (capped) k.confidence = limit;
-        if (capped && beside != stops.end()) {
-          const PushObservation* p = *beside;
-          char buf[200];
-          if (!p->end_arm_m)
-            std::snprintf(buf, sizeof buf,
-                          "; stopped in a push through its centroid whose end was not seen, "
-                          "where a free body that turned off the finger slows too");
-          else if (p->moment_arm_m >= *p->end_arm_m)
-            std::snprintf(buf, sizeof buf,
-                          "; stopped when pushed %.1f mm beside its centroid, where a free body "
-                          "turns and slows too",
-                          p->moment_arm_m * 1e3);
-          else
-            std::snprintf(buf, sizeof buf,
-                          "; stopped in a push through its centroid that ended %.1f mm beside "
-                          "it (it turned under the finger), where a free body turns and slows too",
-                          *p->end_arm_m * 1e3);
-          *k.reason += buf;
-        }
-        if (capped && oblique != stops.end()) {
-          *k.reason += "; stopped in a push through its centroid whose centroid went off at " +
-                       std::to_string(static_cast<int>(
-                           std::lround(*(*oblique)->end_heading_rad * 180 / M_PI))) +
-                       " degrees: a face oblique to the finger, whose force missed the centroid";
-        }
-        if (capped && aside != stops.end()) {
-          *k.reason +=
-              "; under 90 degrees, which a free body pushed by a finger with no grip also "
-              "reaches";
-        }
-      }
+      CapStopsAFreeBodyCouldMake(stops, shape, o, &k);
       if (!opposite && u.size() < 3) {
         v.settled = false;
         v.next = NextPush::kBoundedSide;

@@ -295,7 +295,8 @@ int main(int argc, char** argv) {
     } else if (flag == "--fault" && mode == "explore") {
       g_fault = argv[i + 1];
       if (g_fault != "slipping-finger" && g_fault != "occluded-marks") {
-        std::fprintf(stderr, "hveval: --fault must be slipping-finger or occluded-marks\n");
+        std::fprintf(stderr, "hveval: --fault \"%s\": must be slipping-finger or occluded-marks\n",
+                     g_fault.c_str());
         return 2;
       }
     } else if (flag == "--verbose") {
