@@ -252,20 +252,28 @@ TabletopPhysics::Impl::Impl(const scene::Scene& s) : floor_size(s.floor.size) {
       const double yaw_rel = o.pose.yaw - parent_yaw;
       const auto& k = o.constraint;
       switch (k.type) {
-        case ConstraintType::kFree:
-        case ConstraintType::kBounded: {
+        case ConstraintType::kFree: {
           st::MobilizedBody::Planar planar(parent, st::Transform(st::Vec3(0, 0, parent_top)), info,
                                            st::Transform());
           planar.setDefaultQ(st::Vec3(yaw_rel, rel.x(), rel.y()));
-          if (k.type == ConstraintType::kBounded) {
-            // Limits are world-axis offsets; the carrier's axes are the world's at the start.
-            st::Force::MobilityLinearStop(forces, planar, st::MobilizerQIndex(1), kStopStiffnessN_M,
-                                          kStopDissipationS_M, rel.x() + k.bounded_x.lo,
-                                          rel.x() + k.bounded_x.hi);
-            st::Force::MobilityLinearStop(forces, planar, st::MobilizerQIndex(2), kStopStiffnessN_M,
-                                          kStopDissipationS_M, rel.y() + k.bounded_y.lo,
-                                          rel.y() + k.bounded_y.hi);
-          }
+          b.mobod = planar;
+          break;
+        }
+        case ConstraintType::kBounded: {
+          // Limits are offsets along the world's axes at the start (the scene
+          // format), so the planar joint's frame on the carrier is turned back
+          // by the carrier's yaw: its axes are the world's, and turn with the
+          // carrier only once the carrier turns.
+          const Eigen::Vector2d off(o.pose.x - parent_x, o.pose.y - parent_y);
+          st::MobilizedBody::Planar planar(parent, Planar2(-parent_yaw, 0, 0, parent_top), info,
+                                           st::Transform());
+          planar.setDefaultQ(st::Vec3(o.pose.yaw, off.x(), off.y()));
+          st::Force::MobilityLinearStop(forces, planar, st::MobilizerQIndex(1), kStopStiffnessN_M,
+                                        kStopDissipationS_M, off.x() + k.bounded_x.lo,
+                                        off.x() + k.bounded_x.hi);
+          st::Force::MobilityLinearStop(forces, planar, st::MobilizerQIndex(2), kStopStiffnessN_M,
+                                        kStopDissipationS_M, off.y() + k.bounded_y.lo,
+                                        off.y() + k.bounded_y.hi);
           b.mobod = planar;
           break;
         }

@@ -178,6 +178,21 @@ TEST(PhysicsTest, BoundedObjectStopsAtItsLimitThenTheForceLimitStopsTheFinger) {
   EXPECT_LT(Of(out, "tray").t.norm(), 1e-12);
 }
 
+// The scene format gives bounded limits along the world's axes, whatever the
+// carrier's yaw. Turned by 45 degrees, carrier axes would let the block go
+// to its corner at 21 mm along the push.
+TEST(PhysicsTest, BoundedLimitsAreWorldAxesOnATurnedCarrier) {
+  LOAD_OR_SKIP(tray_block, "tray-block.json");
+  scene::Scene s = tray_block;
+  for (auto& o : s.objects)
+    if (o.id == "tray") o.pose.yaw = M_PI / 4;
+  TabletopPhysics physics(s);
+  const auto out = PushOk(physics, {-0.1, 0.0, 0.03}, {1, 0}, 0.04);
+  EXPECT_TRUE(out.blocked);
+  EXPECT_NEAR(Of(out, "block").t.x(), 0.015, kStopComplianceM);
+  EXPECT_NEAR(Of(out, "block").t.y(), 0.0, kStopComplianceM);
+}
+
 TEST(PhysicsTest, PushingAFixedObjectIsBlocked) {
   LOAD_OR_SKIP(s, "desk.json");
   TabletopPhysics physics(s);
