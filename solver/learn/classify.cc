@@ -115,6 +115,37 @@ struct Fits {
   std::vector<model::Motion2> free_motion;
 };
 
+// The point a push turned the body about, where that point was seen to stay
+// put: turned by `axis_steady_turn_rad` or more while its turning centre
+// wandered by at most `axis_steady_pivot_m` from the first frame on, within
+// half a friction radius of the centroid. Pushed with grip, a free body's
+// turning centre moves as the finger slides along its face (2 mm or more in
+// every free push over 120 random scenes at 1x and 3x). Pushed along its face
+// normal by a finger with no grip, it may stay put, but at c^2/d from the
+// centroid (c the friction radius, d the force's arm, at most 2c): 1.05 c or
+// more in the 13 such pushes measured. The scan's centroid may miss a true pin
+// by several mm under a covered top (random-117: 6 mm, a quarter of c). The
+// push that turned the most tells.
+constexpr double kPinWithinFrictionRadii = 0.5;  // c^2/d with d at most 2c
+
+std::optional<Eigen::Vector2d> PivotCentre(const std::vector<const PushObservation*>& u,
+                                           const std::vector<model::Motion2>& motions,
+                                           const ChildShape& shape, const ClassifyOptions& o) {
+  std::optional<Eigen::Vector2d> best;
+  if (!(shape.friction_radius_m > 0)) return best;
+  double turned = 0;
+  for (std::size_t k = 0; k < u.size() && k < motions.size(); ++k) {
+    const double theta = std::abs(motions[k].theta);
+    if (!u[k]->pivot_drift_m || *u[k]->pivot_drift_m > o.axis_steady_pivot_m ||
+        theta < o.axis_steady_turn_rad || theta <= turned)
+      continue;
+    const auto pin = motion::FixedPoint(motions[k]);
+    if (pin && (*pin - shape.centroid).norm() <= kPinWithinFrictionRadii * shape.friction_radius_m)
+      best = pin, turned = theta;
+  }
+  return best;
+}
+
 Fits FitAll(const std::vector<const PushObservation*>& u, const ChildShape& shape,
             const ClassifyOptions& o) {
   Fits f;
@@ -202,7 +233,11 @@ Fits FitAll(const std::vector<const PushObservation*>& u, const ChildShape& shap
     return p->pivot_drift_m && *p->pivot_drift_m > o.axis_pivot_drift_m;
   });
   if (turned && !wandered) {
-    double c[2] = {shape.centroid.x(), shape.centroid.y()};
+    // Where the centre is expected: the centroid, unless a push turned the
+    // body well about one point that stayed put (PivotCentre).
+    const Eigen::Vector2d expected =
+        PivotCentre(u, f.free_motion, shape, o).value_or(shape.centroid);
+    double c[2] = {expected.x(), expected.y()};
     std::vector<double> th(K);
     for (int k = 0; k < K; ++k) th[k] = f.free_motion[k].theta;
     ceres::Problem problem;
@@ -212,13 +247,13 @@ Fits FitAll(const std::vector<const PushObservation*>& u, const ChildShape& shap
                                      new AxisResidual(u[k]->before[i], u[k]->after[i], sig[k])),
                                  new ceres::HuberLoss(kHuberA), c, &th[k]);
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CenterPrior, 2, 2>(
-                                 new CenterPrior(shape.centroid, o.axis_center_sigma_m)),
+                                 new CenterPrior(expected, o.axis_center_sigma_m)),
                              nullptr, c);
     for (int k = 0; k < K; ++k) problem.SetManifold(&th[k], new motion::AngleManifold);
     Solve(&problem);
     const Eigen::Vector2d cc(c[0], c[1]);
     f.chi2[kAxisM] =
-        (cc - shape.centroid).squaredNorm() / (o.axis_center_sigma_m * o.axis_center_sigma_m);
+        (cc - expected).squaredNorm() / (o.axis_center_sigma_m * o.axis_center_sigma_m);
     for (int k = 0; k < K; ++k) {
       const Eigen::Rotation2Dd R(th[k]);
       for (std::size_t i = 0; i < u[k]->before.size(); ++i)
@@ -505,6 +540,13 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
     }
     case ConstraintType::kAxis:
       k.center = c.axis_center;
+      if ((k.center - shape.centroid).norm() > 2 * o.axis_center_sigma_m) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf,
+                      "it turned about a point %.1f mm from its scanned centroid: its centre",
+                      (k.center - shape.centroid).norm() * 1e3);
+        k.reason = buf;
+      }
       break;
     case ConstraintType::kFree: {
       // Stopped: the force limit, or a push through the centroid that slowed
@@ -681,6 +723,9 @@ bool ClassifyOptions::IsValid(std::string* why) const {
     return bad("min_direction_change_rad must be in (0, pi/2]");
   if (!(paper_threshold_m > 0)) return bad("paper_threshold_m must be > 0");
   if (!(axis_pivot_drift_m > 0)) return bad("axis_pivot_drift_m must be > 0");
+  if (!(axis_steady_pivot_m >= 0 && axis_steady_pivot_m <= axis_pivot_drift_m))
+    return bad("axis_steady_pivot_m must be in [0, axis_pivot_drift_m]");
+  if (!(axis_steady_turn_rad > 0)) return bad("axis_steady_turn_rad must be > 0");
   if (!(round_fixed_confidence >= 0 && round_fixed_confidence <= 1))
     return bad("round_fixed_confidence must be in [0, 1]");
   if (!(outline_confidence >= 0 && outline_confidence <= 1))

@@ -117,6 +117,16 @@ struct ClassifyOptions {
   /// An axis's turning centre stays put within this over a push (measured:
   /// 0.01 mm for true axes, 14 mm for a bounded box that turned at its stop).
   double axis_pivot_drift_m = 0.002;
+  /// A push that turned it by `axis_steady_turn_rad` or more about a point
+  /// within half its friction radius that wandered by at most
+  /// `axis_steady_pivot_m` puts the expected axis centre at that point, not
+  /// at the scanned centroid (measured over 120 random scenes at 1x and 3x:
+  /// at most 1 mm for true axes but one, 2 mm or more for every free push;
+  /// the steady ones that were not axes turned by under 0.2 rad about a point
+  /// 80 mm or more away, nearly a slide; under a finger with no grip, free
+  /// bodies' steady centres lay 1.05 friction radii or more away).
+  double axis_steady_pivot_m = 0.001;
+  double axis_steady_turn_rad = 0.3;
   double min_direction_change_rad = M_PI / 3;
   double paper_threshold_m = 0.005;  ///< the paper's 5 mm (ClassifyPaper only)
   /// The most a verdict resting on a turn nobody could see is worth: a round

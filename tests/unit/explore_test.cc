@@ -234,6 +234,20 @@ TEST(ExploreTest, ABoundedChildThatStoppedWhileItsRailCarrierWentOnIsBounded) {
   ExpectArcRight(Explore(s), "obj1");
 }
 
+TEST(ExploreTest, APinnedBoxWhoseScannedCentroidMissedItsPinIsAnAxis) {
+  // random-117 at 3x noise: a wide cylinder covers most of the pinned box it
+  // stands on, and the scan put the box's centroid 6 mm off its pin. Pushed,
+  // the box turned 1.6 rad about one point that stayed within 0.6 mm, but the
+  // axis model's prior at the centroid lost to a free motion: the box stopped
+  // turning, was called bounded, and a push through the centroid was blocked
+  // (bounded at 0.99). The prior now sits at the steady pin.
+  const scene::Scene s = scene::LoadSceneFile(
+      std::string(HV_TEST_DATA_DIR) + "/random-117-pinned-box-under-a-wide-cylinder-3x-noise.json");
+  const Explored e = Explore(s);
+  ExpectArcRight(e, "obj0");
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+}
+
 TEST(ExploreTest, AFingerThatMissedTriesAgainThroughTheCentroid) {
   // random-26 at 3x noise: the carving gave a cylinder on a turning box a
   // footprint with a corner outside the real cylinder, and the push with the

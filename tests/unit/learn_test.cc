@@ -696,6 +696,40 @@ TEST(ClassifyTest, ATurnWhoseCentreWanderedDuringThePushIsNotAnAxis) {
             ConstraintType::kAxis);
 }
 
+// The scan may put a covered carrier's centroid several mm off its pin
+// (random-117: 6 mm). A turn about one point that stayed put over the push
+// puts the centre there; without the frames' word the centroid decides.
+TEST(ClassifyTest, ATurnAboutAPointThatStayedPutIsAnAxisThereWhateverTheScannedCentroid) {
+  std::mt19937_64 rng(11);
+  const Eigen::Vector2d pin(0.1, 0.05);
+  ChildShape scanned = Box(pin + Eigen::Vector2d(0.006, 0.0));
+  scanned.friction_radius_m = 0.024;
+  auto obs = Observe(AboutPoint(0.6, pin), {0, 1}, &rng, pin);
+  EXPECT_NE(ClassifyByModelSelection({obs}, scanned, Options()).constraint.type,
+            ConstraintType::kAxis);
+  obs.pivot_drift_m = 0.0006;  // as measured on random-117's pinned box
+  const auto v = ClassifyByModelSelection({obs}, scanned, Options());
+  EXPECT_EQ(v.constraint.type, ConstraintType::kAxis);
+  EXPECT_LT((v.constraint.center - pin).norm(), 5e-4);
+  // A small turn about a steady point tells nothing of a pin.
+  auto small = Observe(AboutPoint(0.1, pin), {0, 1}, &rng, pin);
+  small.pivot_drift_m = 0.0006;
+  EXPECT_NE(ClassifyByModelSelection({small}, scanned, Options()).constraint.type,
+            ConstraintType::kAxis);
+  // A finger with no grip turns a free body about a steady point a friction
+  // radius or more away.
+  const Eigen::Vector2d far = scanned.centroid + Eigen::Vector2d(0.0, 0.026);
+  auto gripless = Observe(AboutPoint(0.6, far), {0, 1}, &rng, scanned.centroid);
+  gripless.pivot_drift_m = 0.0006;
+  EXPECT_NE(ClassifyByModelSelection({gripless}, scanned, Options()).constraint.type,
+            ConstraintType::kAxis);
+  ClassifyOptions bad = Options();
+  bad.axis_steady_pivot_m = 0.01;  // above axis_pivot_drift_m
+  EXPECT_NE(
+      ClassifyByModelSelection({obs}, scanned, bad).constraint.reason->find("axis_steady_pivot_m"),
+      std::string::npos);
+}
+
 TEST(ClassifyTest, TooFewMarksLeaveTheArcUnknownWithTheReason) {
   PushObservation o;
   o.before = {{0, 0}};
