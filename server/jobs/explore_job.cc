@@ -32,6 +32,9 @@ struct ArcState {
   // edge contact on a carved footprint may lie outside the real object.
   std::optional<Eigen::Vector2d> retry_through_centroid;
   std::string bounded_by;  // a neighbour that stopped it where its bound would be
+  // The last push saw none of the carrier's marks: the next one films the
+  // carrier's outline too, as for marks at risk.
+  bool carrier_marks_lost = false;
 };
 
 std::string Fmt(const char* f, double a, double b = 0, double c = 0) {
@@ -464,7 +467,7 @@ struct Exploration::Impl {
         clear += !PolygonContains(target_node->footprint, mk.head<2>()) &&
                  decompose::ConvexDistance(target_node->footprint, Polygon2{mk.head<2>()}) >
                      kMarksClearOfChildM;
-      parent_marks_at_risk = clear < 2;
+      parent_marks_at_risk = clear < 2 || st.carrier_marks_lost;
     }
     const Eigen::Isometry3d top_view = LookAt({0, 0, o.scan.top_view_height_m}, {0, 0, 0});
     std::string top_error = "the range sensor could not be moved to the top view";
@@ -839,6 +842,7 @@ struct Exploration::Impl {
         // Where it went is not known now: pushing again would be blind.
         as.given_up = true;
       } else if (!par_motion) {
+        as.carrier_marks_lost = true;
         const std::string marks = ps && !ps->error.empty() ? ps->error : "no marks on " + par;
         as.failure = "its parent's motion was not seen (" + marks +
                      (outline_error.count(par) ? "; its outline: " + outline_error[par] : "") + ")";
@@ -846,6 +850,7 @@ struct Exploration::Impl {
         // this child would move it again: that would be as blind.
         if (outline_error.count(par)) as.given_up = true;
       } else {
+        as.carrier_marks_lost = false;
         ev.relative_motion = motion::Compose(motion::Inverse(*par_motion), *cs.motion);
         for (std::size_t k = 0; k < cs.before.size(); ++k)
           obs.world_motion_m = std::max(obs.world_motion_m, (cs.after[k] - cs.before[k]).norm());

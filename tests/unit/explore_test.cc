@@ -248,6 +248,17 @@ TEST(ExploreTest, APinnedBoxWhoseScannedCentroidMissedItsPinIsAnAxis) {
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
 }
 
+TEST(ExploreTest, ACarrierWhoseMarksWereLostIsFollowedByItsOutlineOnTheRetry) {
+  // random-72: a bounded box on a carrier whose marks the first push never
+  // saw (its child hid them), though they lay clear of the child's
+  // footprint. The retry was as blind, twice, and the arc stayed unknown.
+  // After a push that lost the carrier's marks, the next one films its
+  // outline too.
+  const scene::Scene s = scene::LoadSceneFile(
+      std::string(HV_TEST_DATA_DIR) + "/random-72-carrier-marks-hidden-under-its-child.json");
+  ExpectArcRight(Explore(s), "obj2");
+}
+
 TEST(ExploreTest, AFingerThatMissedTriesAgainThroughTheCentroid) {
   // random-26 at 3x noise: the carving gave a cylinder on a turning box a
   // footprint with a corner outside the real cylinder, and the push with the
