@@ -230,6 +230,9 @@ constexpr double kMarksClearOfChildM = 0.010;
 // How much farther than its pushed child a carrier's outline may seem to
 // move (the two fits' errors) before it is not believed.
 constexpr double kCarrierOutrunsChildM = 0.003;
+// A mark given back to a neighbour lies on its carved top or this near its
+// outline (the carving's error at an edge).
+constexpr double kMarkOnTopM = 0.003;
 
 // Whether `id` stayed still, by two top range images: a flat top that
 // slides keeps its depth, so what tells is its outline, where the top meets
@@ -576,29 +579,97 @@ struct Exploration::Impl {
     };
     std::map<std::string, Seen> seen;
     std::vector<std::string> split_pieces;
+    std::vector<std::string> mark_notes;  // marks given back to the body they are on
+    learn::SecondMotionOptions second;
+    second.sigma_m = sigma_res;
+    second.relative_error = o.classify.scale_error;  // the error the classifier allows for too
+    // Each body's motion by its marks, and its top, to tell whose marks a
+    // second group of marks on another body are.
+    std::map<std::string, Motion2> own_motion;
+    std::map<std::string, double> top_of;
+    for (const auto& b : bodies) top_of[b.id] = b.top_height_m;
+    for (const auto& bt : log.tracks.bodies) {
+      motion::Points2 b, a;
+      bt.Pairs(&b, &a);
+      if (b.size() < 2) continue;
+      if (auto f = motion::FitClosedForm(b, a); f.ok()) own_motion[bt.id] = f.value->motion;
+    }
+    const Eigen::Vector3d eye = frames.front().world_T_camera.translation();
+    // The body other than `id` that marks seen at `id`'s top moved with, once
+    // put on that body's top along the camera's rays: a neighbour's marks
+    // that the scan gave to `id` (a lower one's seen past the edge of its top,
+    // a higher one's seen over it).
+    // They must lie on its top and have moved with it, within a tenth of how
+    // far they went (random-82: 0.8 mm over 36 mm, the marks half hidden
+    // by the edge they were seen past).
+    auto owner_of = [&](const std::string& id, const Seen& g) -> std::string {
+      const double h = top_of[id];
+      for (const auto& [other, mo] : own_motion) {
+        const model::Node* on = m.FindNode(other);
+        if (other == id || !on || !(std::abs(eye.z() - top_of[other]) > 0.05)) continue;
+        const double scale = (top_of[other] - eye.z()) / (h - eye.z());
+        auto on_other = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
+          return eye.head<2>() + scale * (p - eye.head<2>());
+        };
+        bool all = !g.before.empty();
+        for (std::size_t k = 0; k < g.before.size() && all; ++k) {
+          const Eigen::Vector2d b = on_other(g.before[k]), a = on_other(g.after[k]);
+          const double moved = (a - b).norm();
+          const bool on_top = PolygonContains(on->footprint, b) ||
+                              DistanceToOutline(on->footprint, b) <= kMarkOnTopM;
+          all = on_top && moved >= second.distinct_m &&
+                (motion::Apply(mo, b) - a).norm() <= std::max(4 * second.sigma_m, 0.1 * moved);
+        }
+        if (all) return other;
+      }
+      return "";
+    };
     for (const auto& bt : log.tracks.bodies) {
       Seen s;
-      bt.Pairs(&s.before, &s.after);
-      if (auto groups = learn::FindSecondMotion(s.before, s.after, sigma_res)) {
+      std::vector<std::size_t> mark_of;  // the node's mark index of each pair
+      for (std::size_t k = 0; k < bt.first.size() && k < bt.last.size(); ++k) {
+        if (!bt.first[k] || !bt.last[k]) continue;
+        s.before.push_back(*bt.first[k]);
+        s.after.push_back(*bt.last[k]);
+        mark_of.push_back(k);
+      }
+      if (auto groups = learn::FindSecondMotion(s.before, s.after, second)) {
         Seen a, b;
+        std::vector<std::size_t> marks_a, marks_b;
         for (std::size_t k = 0; k < s.before.size(); ++k) {
           const bool in_a = std::find(groups->begin(), groups->end(), k) != groups->end();
           (in_a ? a : b).before.push_back(s.before[k]);
           (in_a ? a : b).after.push_back(s.after[k]);
+          (in_a ? marks_a : marks_b).push_back(mark_of[k]);
         }
-        auto split = learn::SplitNode(&m, bt.id, a.before, b.before);
-        if (split.ok()) {
-          since_scan[split.value->added] = since_scan[bt.id];
-          state[split.value->kept] = ArcState{};
-          state[split.value->added] = ArcState{};
-          for (Seen* piece : {&a, &b}) {
-            auto f = fit(piece->before, piece->after);
-            if (f.ok()) piece->motion = f.value->motion;
+        // A group that is another body's marks leaves this node; the rest is its own.
+        model::Node* node = NodeOf(&m, bt.id);
+        std::string owner = owner_of(bt.id, b);
+        const bool owns_a = owner.empty() && !(owner = owner_of(bt.id, a)).empty();
+        if (node && !owner.empty()) {
+          std::vector<std::size_t> gone = owns_a ? marks_a : marks_b;
+          std::sort(gone.rbegin(), gone.rend());
+          for (std::size_t k : gone)
+            if (k < node->markers.size()) node->markers.erase(node->markers.begin() + k);
+          mark_notes.push_back(std::to_string(gone.size()) + " of " + bt.id +
+                               "'s marks moved with " + owner + " and lie on its top: they are " +
+                               owner + "'s");
+          s = owns_a ? b : a;
+        } else {
+          auto split = learn::SplitNode(&m, bt.id, a.before, b.before);
+          if (split.ok()) {
+            since_scan[split.value->added] = since_scan[bt.id];
+            state[split.value->kept] = ArcState{};
+            state[split.value->added] = ArcState{};
+            for (Seen* piece : {&a, &b}) {
+              auto f = fit(piece->before, piece->after);
+              if (f.ok()) piece->motion = f.value->motion;
+            }
+            seen[split.value->kept] = a;
+            seen[split.value->added] = b;
+            split_pieces = {split.value->kept, split.value->added};
+            continue;
           }
-          seen[split.value->kept] = a;
-          seen[split.value->added] = b;
-          split_pieces = {split.value->kept, split.value->added};
-          continue;
         }
       }
       if (s.before.size() >= 2) {
@@ -960,6 +1031,9 @@ struct Exploration::Impl {
         outcome << Fmt(" (BIC fixed %.0f rail %.0f", as.verdict.bic[0], as.verdict.bic[1])
                 << Fmt(" axis %.0f free %.0f)", as.verdict.bic[2], as.verdict.bic[3]);
       outcome << (c.reason ? " - " + *c.reason : "") << "; ";
+    }
+    for (const auto& note : mark_notes) {
+      outcome << note << "; ";
     }
     log.outcome = outcome.str();
     for (const auto& b : bodies) {

@@ -46,13 +46,13 @@ void MoveNode(model::Node* n, const model::Motion2& m) {
 
 std::optional<std::vector<std::size_t>> FindSecondMotion(const motion::Points2& before,
                                                          const motion::Points2& after,
-                                                         double sigma) {
+                                                         const SecondMotionOptions& o) {
   const std::size_t n = before.size();
-  if (n < 4 || after.size() != n || !(sigma > 0)) return std::nullopt;
+  if (n < 4 || after.size() != n || !(o.sigma_m > 0)) return std::nullopt;
   auto chi2_of = [&](const model::Motion2& m, const std::vector<std::size_t>& idx) {
     double c = 0;
     for (std::size_t k : idx) c += (motion::Apply(m, before[k]) - after[k]).squaredNorm();
-    return c / (sigma * sigma);
+    return c / (o.sigma_m * o.sigma_m);
   };
   std::vector<std::size_t> all(n);
   for (std::size_t k = 0; k < n; ++k) all[k] = k;
@@ -62,8 +62,15 @@ std::optional<std::vector<std::size_t>> FindSecondMotion(const motion::Points2& 
   // One rigid motion explains the marks (chi-square within 4 sigma of its mean).
   const double dof = 2.0 * n - 3;
   if (chi2_one < dof + 4 * std::sqrt(2 * dof)) return std::nullopt;
+  // A mark that moved far is known less well than a still one (heights,
+  // calibration): its gate is 4 sigma of both errors.
+  std::vector<double> gate(n);
+  for (std::size_t k = 0; k < n; ++k)
+    gate[k] = 4 * std::hypot(o.sigma_m, o.relative_error * (after[k] - before[k]).norm());
+  auto miss = [&](const model::Motion2& m, std::size_t k) {
+    return (motion::Apply(m, before[k]) - after[k]).norm();
+  };
   // Every pair of marks proposes a motion; keep the one most marks follow.
-  const double gate = 4 * sigma;
   std::vector<std::size_t> best;
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {
@@ -71,7 +78,7 @@ std::optional<std::vector<std::size_t>> FindSecondMotion(const motion::Points2& 
       if (!f.ok()) continue;
       std::vector<std::size_t> in;
       for (std::size_t k = 0; k < n; ++k)
-        if ((motion::Apply(f.value->motion, before[k]) - after[k]).norm() <= gate) in.push_back(k);
+        if (miss(f.value->motion, k) <= gate[k]) in.push_back(k);
       if (in.size() > best.size()) best = in;
     }
   }
@@ -90,10 +97,21 @@ std::optional<std::vector<std::size_t>> FindSecondMotion(const motion::Points2& 
   auto fa = fit_of(best), fb = fit_of(rest);
   if (!fa.ok() || !fb.ok()) return std::nullopt;
   // Two bodies must explain the marks much better than one: three more
-  // parameters (BIC) and both groups rigid within the gate.
+  // parameters (BIC), both groups rigid within their gates, and the rest
+  // distinctly off the first group's motion.
   const double chi2_two = chi2_of(fa.value->motion, best) + chi2_of(fb.value->motion, rest);
+  // The rest's gate is of its farthest mark: a rigid fit spreads the error.
+  double rest_moved = 0, parted = 0;
+  for (std::size_t k : rest) {
+    rest_moved = std::max(rest_moved, (after[k] - before[k]).norm());
+    parted = std::max(parted, miss(fa.value->motion, k));
+  }
+  const double rest_gate = 4 * std::hypot(o.sigma_m, o.relative_error * rest_moved);
   for (std::size_t k : rest)
-    if ((motion::Apply(fb.value->motion, before[k]) - after[k]).norm() > gate) return std::nullopt;
+    if (miss(fb.value->motion, k) > rest_gate) return std::nullopt;
+  // Two bodies that touch move alike where they touch: it is the farthest
+  // mark that shows them apart.
+  if (parted < o.distinct_m) return std::nullopt;
   if (chi2_one - chi2_two < 3 * std::log(2.0 * n) + 10) return std::nullopt;
   return best;
 }

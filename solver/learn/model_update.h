@@ -20,12 +20,28 @@ void MoveNode(model::Node* node, const model::Motion2& motion);
 /// Moves a polygon by a world motion.
 Polygon2 MovePolygon(const Polygon2& polygon, const model::Motion2& motion);
 
+struct SecondMotionOptions {
+  double sigma_m = 1e-4;  ///< noise of one residual component of a still mark
+  /// Error of a mark's motion per metre it moved (top heights, calibration;
+  /// ClassifyOptions::scale_error): 40 mm of motion at 3x noise missed a
+  /// rigid fit of its own body by 0.3 mm (random-2, random-91).
+  double relative_error = 0.002;
+  /// The least by which the second group's farthest mark must miss the
+  /// first group's motion. Measured over 120 random scenes at 1x and 3x: the
+  /// bodies that were truly two parted by 7.5 mm or more; one body whose
+  /// pair of marks came out a little off, by 1.5 mm (random-82 at 3x; four
+  /// more were 0.3 to 0.5 mm off at their nearest mark).
+  double distinct_m = 0.002;
+};
+
 /// Indices of the marks that move with one rigid motion when the marks as a
 /// whole do not (the other group is the rest): nullopt when one motion
-/// explains them all within `sigma_m`, or when neither group would hold two marks.
+/// explains them all, when either group would hold fewer than two marks, is
+/// not rigid itself, or when the rest moved by less than
+/// `SecondMotionOptions::distinct_m` otherwise than the first group.
 std::optional<std::vector<std::size_t>> FindSecondMotion(const motion::Points2& before,
                                                          const motion::Points2& after,
-                                                         double sigma_m);
+                                                         const SecondMotionOptions& options);
 
 struct SplitOutcome {
   std::string kept;   ///< the node's id, now the part holding group a

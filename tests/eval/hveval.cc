@@ -79,7 +79,7 @@ const char* kClasses[] = {"unknown", "free", "bounded", "rail", "axis", "fixed"}
 
 struct ExploreTally {
   int scenes = 0, failed = 0, scenes_all_right = 0, arcs = 0, right = 0, pushes = 0,
-      confident_wrong = 0, unknown = 0, failed_pushes = 0;
+      confident_wrong = 0, unknown = 0, failed_pushes = 0, extra_nodes = 0;
   int scan_right_scenes = 0, scan_right_arcs = 0, scan_right_arcs_right = 0;
   int class_total[6] = {}, class_right[6] = {}, class_pushes[6] = {};
   double rail_err_sum = 0, rail_err_max = 0, axis_err_sum = 0, axis_err_max = 0;
@@ -160,6 +160,7 @@ void RunExplore(hv::scene::Scene s, double noise, hv::jobs::Estimator est, Explo
   t->pushes += sc.pushes;
   t->failed_pushes += out.value->failed_pushes;
   t->confident_wrong += sc.ConfidentlyWrong();
+  t->extra_nodes += sc.extra_nodes;
   t->scenes_all_right += right == static_cast<int>(sc.arcs.size());
   std::string wrong;
   for (const auto& a : sc.arcs) {
@@ -208,6 +209,7 @@ void ExploreSummary(const std::string& name, const ExploreTally& t) {
     if (t.class_total[c])
       std::printf("%s_%s_right=%d/%d\n", n, kClasses[c], t.class_right[c], t.class_total[c]);
   std::printf("%s_unknown_arcs=%d\n%s_confidently_wrong=%d\n", n, t.unknown, n, t.confident_wrong);
+  std::printf("%s_extra_nodes=%d\n", n, t.extra_nodes);
   std::printf(
       "%s_scan_right_scenes=%d\n%s_scan_right_arcs_right=%d/"
       "%d\n%s_scan_right_arcs_right_pct=%.1f\n",

@@ -64,6 +64,7 @@ ExploreScore ScoreExplore(const scene::Scene& s, const world::Snapshot& truth,
       truth_of_node[nodes[node_of[i]]->id] = i;
     }
   }
+  score.extra_nodes = score.nodes - static_cast<int>(truth_of_node.size());
   for (std::size_t i = 0; i < n; ++i) {
     const scene::SceneObject& o = s.objects[i];
     ArcScore a;

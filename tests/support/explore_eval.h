@@ -31,7 +31,10 @@ struct ArcScore {
 struct ExploreScore {
   std::vector<ArcScore> arcs;  ///< one per true object
   int nodes = 0;               ///< object nodes in the model
-  int pushes = 0;              ///< pushes the exploration made
+  /// Object nodes no true object matched: a split that made two of one
+  /// object, or a merge of two whose centroid lies near neither.
+  int extra_nodes = 0;
+  int pushes = 0;  ///< pushes the exploration made
   bool complete = false;
   int Right(double rail_tol_rad, double axis_tol_m) const;
   /// Wrong class with confidence >= 0.9 (what must never happen).

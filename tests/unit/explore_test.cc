@@ -259,6 +259,38 @@ TEST(ExploreTest, ACarrierWhoseMarksWereLostIsFollowedByItsOutlineOnTheRetry) {
   ExpectArcRight(Explore(s), "obj2");
 }
 
+TEST(ExploreTest, MarksOfANeighbourThatTheScanGaveToATallerBoxGoBackToIt) {
+  // random-82: two marks of a low free box, seen past the edge of a taller
+  // box beside it, were the taller box's. Pushed, the low box took them
+  // along, and the taller box was split in two: a phantom object, fixed, and
+  // two pushes spent on it. Put on the low box's top along the camera's
+  // rays, those marks lie on it and moved with it: they are given back.
+  const scene::Scene s = scene::LoadSceneFile(
+      std::string(HV_TEST_DATA_DIR) + "/random-82-neighbours-marks-given-to-a-taller-box.json");
+  const Explored e = Explore(s);
+  EXPECT_EQ(e.score.extra_nodes, 0);
+  EXPECT_EQ(e.score.nodes, static_cast<int>(s.objects.size()));
+  bool given_back = false;
+  for (const auto& p : e.out.pushes)
+    given_back = given_back || p.outcome.find("marks moved with") != std::string::npos;
+  EXPECT_TRUE(given_back);
+  ExpectArcRight(e, "obj1");
+  ExpectArcRight(e, "obj2");
+}
+
+TEST(ExploreTest, TwoTouchingBoxesAreSplitThoughTheMarksOfTheOnePushedFarAreLessSure) {
+  // random-2: two free boxes the scan saw as one. Pushed, one went 45 mm
+  // and the other 8 mm; the far one's marks missed its own rigid motion by
+  // 0.3 mm, which a 4-sigma gate for still marks refused, so the pair stayed
+  // one object and the second box was never found.
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-2-touching-boxes-one-pushed-far.json");
+  const Explored e = Explore(s);
+  EXPECT_EQ(e.score.extra_nodes, 0);
+  ExpectArcRight(e, "obj5");
+  ExpectArcRight(e, "obj6");
+}
+
 TEST(ExploreTest, AFingerThatMissedTriesAgainThroughTheCentroid) {
   // random-26 at 3x noise: the carving gave a cylinder on a turning box a
   // footprint with a corner outside the real cylinder, and the push with the

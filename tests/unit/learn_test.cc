@@ -966,12 +966,50 @@ TEST(ModelUpdateTest, FindSecondMotionSeparatesTwoBodiesAndNotNoise) {
   motion::Points2 after;
   for (std::size_t i = 0; i < before.size(); ++i)
     after.push_back(motion::Apply(before[i].x() < 0 ? pushed : follow, before[i]));
-  const auto groups = FindSecondMotion(before, after, kSigma);
+  SecondMotionOptions so;
+  so.sigma_m = kSigma;
+  const auto groups = FindSecondMotion(before, after, so);
   ASSERT_TRUE(groups);
   EXPECT_EQ(groups->size(), 4u);
   motion::Points2 one;
   for (const auto& p : before) one.push_back(motion::Apply(pushed, p));
-  EXPECT_FALSE(FindSecondMotion(before, one, kSigma));
+  EXPECT_FALSE(FindSecondMotion(before, one, so));
+}
+
+TEST(ModelUpdateTest, FindSecondMotionAllowsForMarksThatWentFarAndWantsADistinctMotion) {
+  // Four still marks of one body and three of a neighbour pushed 40 mm,
+  // one of them 0.25 mm off its body's rigid motion, as a mark that moved
+  // that far is at 3x noise: still two bodies, because the error of a mark
+  // grows with how far it went.
+  const motion::Points2 still = {{-0.06, 0.02}, {-0.06, -0.02}, {-0.02, 0.02}, {-0.02, -0.02}};
+  const motion::Points2 pushed = {{0.02, 0.02}, {0.02, -0.02}, {0.05, 0.0}};
+  const model::Motion2 slide = AboutPoint(0.3, {0.035, 0.0}, {0.0, 0.04});
+  motion::Points2 before = still, after = still;
+  for (const auto& p : pushed) {
+    before.push_back(p);
+    after.push_back(motion::Apply(slide, p));
+  }
+  after.back() += Eigen::Vector2d(0.00025, 0.0);
+  SecondMotionOptions so;
+  so.sigma_m = kSigma;
+  const auto groups = FindSecondMotion(before, after, so);
+  ASSERT_TRUE(groups);
+  EXPECT_EQ(groups->size(), 4u);
+  SecondMotionOptions exact = so;
+  exact.relative_error = 0;
+  EXPECT_FALSE(FindSecondMotion(before, after, exact)) << "a 4 sigma gate of still marks";
+
+  // One body pushed 40 mm whose two marks came out 0.6 mm off the other
+  // two (random-87 at 3x: 0.4 mm): not two bodies, which part by millimetres.
+  const motion::Points2 box = {{-0.02, 0.01}, {-0.02, -0.01}, {0.02, 0.01}, {0.02, -0.01}};
+  motion::Points2 moved;
+  for (std::size_t i = 0; i < box.size(); ++i)
+    moved.push_back(motion::Apply(slide, box[i]) +
+                    (i < 2 ? Eigen::Vector2d(0.0006, 0.0) : Eigen::Vector2d::Zero()));
+  EXPECT_FALSE(FindSecondMotion(box, moved, so));
+  SecondMotionOptions loose = so;
+  loose.distinct_m = 0.0002;
+  EXPECT_TRUE(FindSecondMotion(box, moved, loose)) << "without the distinct-motion floor";
 }
 
 TEST(ModelUpdateTest, MoveNodeMovesEverythingItsMotionMoves) {
