@@ -247,8 +247,9 @@ TabletopPhysics::Impl::Impl(const scene::Scene& s) : floor_size(s.floor.size) {
         parent_yaw = po.pose.yaw;
         parent_top = bodies[b.parent].height;
       }
-      const Eigen::Vector2d rel = Eigen::Rotation2Dd(-parent_yaw) *
-                                  Eigen::Vector2d(o.pose.x - parent_x, o.pose.y - parent_y);
+      // Its offset from the parent along the world's axes, and along the parent's.
+      const Eigen::Vector2d off(o.pose.x - parent_x, o.pose.y - parent_y);
+      const Eigen::Vector2d rel = Eigen::Rotation2Dd(-parent_yaw) * off;
       const double yaw_rel = o.pose.yaw - parent_yaw;
       const auto& k = o.constraint;
       switch (k.type) {
@@ -264,7 +265,6 @@ TabletopPhysics::Impl::Impl(const scene::Scene& s) : floor_size(s.floor.size) {
           // format), so the planar joint's frame on the carrier is turned back
           // by the carrier's yaw: its axes are the world's, and turn with the
           // carrier only once the carrier turns.
-          const Eigen::Vector2d off(o.pose.x - parent_x, o.pose.y - parent_y);
           st::MobilizedBody::Planar planar(parent, Planar2(-parent_yaw, 0, 0, parent_top), info,
                                            st::Transform());
           planar.setDefaultQ(st::Vec3(o.pose.yaw, off.x(), off.y()));

@@ -115,6 +115,10 @@ struct Fits {
   std::vector<model::Motion2> free_motion;
 };
 
+// How near the centroid a steady turning centre must lie, in friction radii:
+// a free body's, under a finger with no grip, lies at c^2/d with d at most 2c.
+constexpr double kPinWithinFrictionRadii = 0.5;
+
 // The point a push turned the body about, where that point was seen to stay
 // put: turned by `axis_steady_turn_rad` or more while its turning centre
 // wandered by at most `axis_steady_pivot_m` from the first frame on, within
@@ -126,8 +130,6 @@ struct Fits {
 // more in the 13 such pushes measured. The scan's centroid may miss a true pin
 // by several mm under a covered top (random-117: 6 mm, a quarter of c). The
 // push that turned the most tells.
-constexpr double kPinWithinFrictionRadii = 0.5;  // c^2/d with d at most 2c
-
 std::optional<Eigen::Vector2d> PivotCentre(const std::vector<const PushObservation*>& u,
                                            const std::vector<model::Motion2>& motions,
                                            const ChildShape& shape, const ClassifyOptions& o) {
