@@ -233,6 +233,8 @@ constexpr double kCarrierOutrunsChildM = 0.003;
 // A mark given back to a neighbour lies on its carved top or this near its
 // outline (the carving's error at an edge).
 constexpr double kMarkOnTopM = 0.003;
+// Two objects whose bases lie this near stand on the same base.
+constexpr double kSameBaseM = 0.003;
 
 // Whether `id` stayed still, by two top range images: a flat top that
 // slides keeps its depth, so what tells is its outline, where the top meets
@@ -695,8 +697,14 @@ struct Exploration::Impl {
           outline_error[id] = "no top range image after the push (" + top_after.error + ")";
           return;
         }
+        // Its neighbours on the same base, whose sides stand in its height band.
+        std::vector<Polygon2> others;
+        for (const auto& other : m.nodes)
+          if (other.kind == model::NodeKind::kObject && other.id != id &&
+              std::abs(other.bbox_min.z() - n->bbox_min.z()) < kSameBaseM)
+            others.push_back(other.footprint);
         auto t = track::TrackOutline(*top_before, *top_after.value, n->footprint, n->bbox_min.z(),
-                                     n->top_height, learn::IsRound(n->footprint));
+                                     n->top_height, learn::IsRound(n->footprint), {}, others);
         if (!t.ok()) {
           outline_error[id] = t.error;
           return;

@@ -132,11 +132,20 @@ std::vector<Eigen::Vector2d> OutlinePoints(const RangeImage& image, const Polygo
 
 Result<OutlineMotion> TrackOutline(const RangeImage& before, const RangeImage& after,
                                    const Polygon2& footprint, double base_height_m,
-                                   double top_height_m, bool round, const OutlineOptions& o) {
+                                   double top_height_m, bool round, const OutlineOptions& o,
+                                   const std::vector<Polygon2>& neighbours) {
   using R = Result<OutlineMotion>;
   const Points src = OutlinePoints(before, footprint, 0.004, base_height_m, top_height_m, o);
-  const Points dst =
-      OutlinePoints(after, footprint, o.search_radius_m, base_height_m, top_height_m, o);
+  // After the push, what stands on a neighbour's footprint is the
+  // neighbour's (its sides stand in this body's height band too).
+  Points dst;
+  for (const auto& p :
+       OutlinePoints(after, footprint, o.search_radius_m, base_height_m, top_height_m, o)) {
+    bool theirs = false;
+    for (const auto& n : neighbours)
+      theirs = theirs || DistanceToPolygon(n, p) <= o.neighbour_margin_m;
+    if (!theirs) dst.push_back(p);
+  }
   if (static_cast<int>(src.size()) < o.min_points || static_cast<int>(dst.size()) < o.min_points)
     return R::Fail("its outline showed " + std::to_string(std::min(src.size(), dst.size())) +
                    " range pixels (needs " + std::to_string(o.min_points) + ")");

@@ -20,6 +20,8 @@ struct OutlineOptions {
   double search_radius_m = 0.07;  ///< how far the body may have gone during the push
   int min_points = 24;            ///< fewer outline pixels: the outline tells nothing
   double max_rms_m = 0.002;       ///< a worse fit is not this body
+  /// After the push, outline points this near a neighbour's footprint are the neighbour's.
+  double neighbour_margin_m = 0.002;
   /// The least uncertainty claimed for a moved point: outline_test's random
   /// boxes land their corners 0.52 mm RMS from the truth.
   double min_sigma_m = 4e-4;
@@ -46,9 +48,14 @@ std::vector<Eigen::Vector2d> OutlinePoints(const RangeImage& image, const Polygo
 /// The motion of the body with footprint `footprint` (in `before`), standing
 /// on `base_height_m` with its top at `top_height_m`, between the two images. `round`: the
 /// footprint is a disk, whose outline does not show a turn; the motion then has no rotation.
+/// `neighbours`: the footprints before the push of the bodies beside it (on
+/// the same base), whose sides would otherwise pass for its own after the
+/// push. Where it moved into a neighbour's old place (shoving it along), the
+/// fit has fewer points there, not wrong ones.
 Result<OutlineMotion> TrackOutline(const RangeImage& before, const RangeImage& after,
                                    const Polygon2& footprint, double base_height_m,
                                    double top_height_m, bool round,
-                                   const OutlineOptions& options = {});
+                                   const OutlineOptions& options = {},
+                                   const std::vector<Polygon2>& neighbours = {});
 
 }  // namespace hv::track

@@ -291,6 +291,21 @@ TEST(ExploreTest, TwoTouchingBoxesAreSplitThoughTheMarksOfTheOnePushedFarAreLess
   ExpectArcRight(e, "obj6");
 }
 
+TEST(ExploreTest, UnderOccludedMarksALowBoxFlushAgainstATallerOneFollowsItsOwnOutline) {
+  // random-3 with half the marks hidden: both boxes are tracked by their
+  // outlines in the top range images. The low box's fit settled on the
+  // taller box's sides, which stand in its height band, and both nodes ended
+  // 30 and 46 mm from their objects (no node matched either). Points on a
+  // neighbour's footprint are now the neighbour's.
+  scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                        "/random-3-low-box-flush-against-a-taller-one.json");
+  s.devices.faults.occluded_marks = 0.5;
+  const Explored e = Explore(s);
+  EXPECT_EQ(e.score.extra_nodes, 0);
+  ExpectArcRight(e, "obj0");
+  ExpectArcRight(e, "obj1");
+}
+
 TEST(ExploreTest, AFingerThatMissedTriesAgainThroughTheCentroid) {
   // random-26 at 3x noise: the carving gave a cylinder on a turning box a
   // footprint with a corner outside the real cylinder, and the push with the

@@ -110,6 +110,31 @@ TEST(OutlineTest, ABoxThatStayedStillHasNoMotionAndACoveredTopStillShowsItsOutli
   EXPECT_LT(CornerError(fp, stayed.value->motion, from, from), kPointToleranceM);
 }
 
+TEST(OutlineTest, ATallerNeighbourThatStayedPutIsNotTakenForTheBodysOwnSides) {
+  // random-3 under occluded marks: a low box flush against a taller one,
+  // pushed 31 mm away and turned 0.36 rad. The taller box's sides stand in
+  // the low box's height band, and the fit settled on them, 30 mm off. The
+  // outline points on a still neighbour's footprint are not the body's.
+  auto pair = [](const scene::Pose2& low, std::int64_t seed) {
+    scene::Scene s = OneBox(0.0625, 0.0804, 0.0273, {-0.21, -0.15, 0.0}, seed);
+    scene::SceneObject o;
+    o.id = "low";
+    o.shape = scene::Shape::Box(0.0285, 0.0804, 0.011);
+    o.pose = low;
+    o.mass = 0.1;
+    s.objects.push_back(o);
+    return s;
+  };
+  const scene::Pose2 from{-0.16447, -0.15, 0.0}, to{-0.162, -0.1815, -0.36};
+  const scene::Scene a = pair(from, 6), b = pair(to, 7);
+  const Polygon2 fp = BoxFootprint(a.objects[1]);
+  const Polygon2 tall = BoxFootprint(a.objects[0]);
+  auto m = TrackOutline(TopImage(a), TopImage(b), fp, 0.0, 0.011, false, {}, {tall});
+  ASSERT_TRUE(m.ok()) << m.error;
+  EXPECT_LT(CornerError(fp, m.value->motion, from, to), kPointToleranceM);
+  // (Without the neighbour's footprint the fit lands 33 mm off.)
+}
+
 TEST(OutlineTest, ACarrierWhoseTopIsHiddenGetsNoWrongMotion) {
   // A block under a larger disk that overhangs it on every side: no return
   // comes from its top, and the overhang hides most of its sides from the
