@@ -605,11 +605,12 @@ struct Exploration::Impl {
     // far they went (random-82: 0.8 mm over 36 mm, the marks half hidden
     // by the edge they were seen past).
     auto owner_of = [&](const std::string& id, const Seen& g) -> std::string {
-      const double h = top_of[id];
+      const double below_eye = eye.z() - top_of[id];
+      if (!(below_eye > 0)) return "";  // the rays do not reach a top at the camera's height
       for (const auto& [other, mo] : own_motion) {
         const model::Node* on = m.FindNode(other);
-        if (other == id || !on || !(std::abs(eye.z() - top_of[other]) > 0.05)) continue;
-        const double scale = (top_of[other] - eye.z()) / (h - eye.z());
+        if (other == id || !on) continue;
+        const double scale = (eye.z() - top_of[other]) / below_eye;
         auto on_other = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
           return eye.head<2>() + scale * (p - eye.head<2>());
         };
@@ -617,8 +618,7 @@ struct Exploration::Impl {
         for (std::size_t k = 0; k < g.before.size() && all; ++k) {
           const Eigen::Vector2d b = on_other(g.before[k]), a = on_other(g.after[k]);
           const double moved = (a - b).norm();
-          const bool on_top = PolygonContains(on->footprint, b) ||
-                              DistanceToOutline(on->footprint, b) <= kMarkOnTopM;
+          const bool on_top = DistanceToPolygon(on->footprint, b) <= kMarkOnTopM;
           all = on_top && moved >= second.distinct_m &&
                 (motion::Apply(mo, b) - a).norm() <= std::max(4 * second.sigma_m, 0.1 * moved);
         }

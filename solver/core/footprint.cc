@@ -207,4 +207,8 @@ double DistanceToOutline(const Polygon2& polygon, const Eigen::Vector2d& p) {
   return best;
 }
 
+double DistanceToPolygon(const Polygon2& polygon, const Eigen::Vector2d& p) {
+  return PolygonContains(polygon, p) ? 0.0 : DistanceToOutline(polygon, p);
+}
+
 }  // namespace hv

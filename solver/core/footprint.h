@@ -69,4 +69,7 @@ Eigen::Vector2d ClosestOnSegment(const Eigen::Vector2d& p, const Eigen::Vector2d
 /// (+inf for an empty polygon).
 double DistanceToOutline(const Polygon2& polygon, const Eigen::Vector2d& p);
 
+/// Distance from `p` to the polygon's area: 0 inside, else to its outline.
+double DistanceToPolygon(const Polygon2& polygon, const Eigen::Vector2d& p);
+
 }  // namespace hv

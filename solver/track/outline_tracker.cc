@@ -11,10 +11,6 @@ namespace {
 
 using Points = std::vector<Eigen::Vector2d>;
 
-double DistanceToPolygon(const Polygon2& poly, const Eigen::Vector2d& p) {
-  return PolygonContains(poly, p) ? 0.0 : DistanceToOutline(poly, p);
-}
-
 struct IcpResult {
   model::Motion2 motion;
   double score = std::numeric_limits<double>::infinity();  // truncated squared distances
