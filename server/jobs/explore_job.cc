@@ -449,6 +449,14 @@ struct Exploration::Impl {
       st.failure = plan.error;
       return;
     }
+    // A check that its neighbours keep shorter than the range of a bound
+    // would likely miss one: not worth a push (the desk's brick, boxed in
+    // by its twin: 12.5 mm).
+    if (st.verdict.stands_unchecked && !manual && plan.value->travel_m < o.classify.bound_range_m) {
+      st.given_up = true;
+      st.failure = Fmt("its neighbours leave room for only %.1f mm", plan.value->travel_m * 1e3);
+      return;
+    }
     ++st.pushes;
     ++total_pushes;
     report(0.25 + 0.7 * std::min(1.0, total_pushes / (1.5 * state.size() + 1.0)),
@@ -1013,7 +1021,8 @@ struct Exploration::Impl {
       model::Constraint c = as.verdict.constraint;
       c.direction = Rotate(par_now.theta, c.direction);
       c.center = motion::Apply(par_now, c.center);
-      if (!as.failure.empty() && !as.verdict.settled) c.reason = as.failure;
+      if (!as.failure.empty() && !as.verdict.settled && !as.verdict.stands_unchecked)
+        c.reason = as.failure;
       if (c.type == ConstraintType::kBounded && !as.bounded_by.empty())
         c.reason = (c.reason ? *c.reason + "; " : std::string()) + "its limit towards " +
                    as.bounded_by + " is where " + as.bounded_by + " stands";
@@ -1063,6 +1072,14 @@ struct Exploration::Impl {
       if (st.verdict.constraint.type == ConstraintType::kBounded) {
         a.constraint.reason = "bounded: limits are the offsets seen so far, not every side reached";
         continue;  // the class is known; only its extent is partly seen
+      }
+      if (st.verdict.stands_unchecked) {  // as it was before the check push
+        const std::string why = !st.failure.empty() ? st.failure
+                                : st.pushes >= o.push_budget_per_object
+                                    ? "the push budget was spent"
+                                    : "none was made";
+        a.constraint.reason = a.constraint.reason.value_or("") + "; that push: " + why;
+        continue;
       }
       all = false;
       std::string r =

@@ -583,38 +583,64 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         const bool stalled =
             (!p->through_centroid && !p->outline_tracked && p->end_speed_ratio < o.stall_ratio) ||
             TurnedWhileHeld(*p, shape, o) || WentAside(*p, o);
+        // A doubt is settled by a push through the centroid along its line,
+        // either way: the check goes back the other way (see below).
+        const bool along_doubt = doubt && std::abs(p->direction.dot(doubt->direction)) > 0.7;
         if (p->blocked || (p->through_centroid && ratio < o.doubtful_ratio) || stalled) {
           stops.push_back(p);
-          if (doubt && p->direction.dot(doubt->direction) > 0.7) doubt = nullptr;
+          if (along_doubt) doubt = nullptr;
         } else if (!p->through_centroid && p->end_speed_ratio < o.doubtful_ratio) {
           if (TurnedAwayFreely(*p, shape, o))
             turned_away = p;
           else
             doubt = p;
-        } else if (p->through_centroid && doubt && p->direction.dot(doubt->direction) > 0.7) {
-          doubt = nullptr;  // it went on freely where it had slowed
+        } else if (p->through_centroid && along_doubt) {
+          doubt = nullptr;  // it went on freely along the line where it had slowed
         }
       }
       const bool stopped = !stops.empty();
       if (!stopped && doubt) {
+        // Back through the centroid, the other way: a bound stops it there
+        // too, unless its range along the push is wider than the check's
+        // travel, and a free body slides the whole way. The same way again
+        // would stop at once on a bound, but a third push would then be
+        // needed for the other limit.
         v.settled = false;
         v.next = NextPush::kBoundedSide;
-        v.next_direction = doubt->direction;
+        v.next_direction = -doubt->direction;
         k.reason = "slowed to " + std::to_string(static_cast<int>(100 * doubt->end_speed_ratio)) +
                    "% of the finger's speed: a bound or a turn; checking with a push through "
                    "its centroid";
         return v;
       }
       if (!stopped) {
-        // Bounds farther than it slid are not excluded.
+        // Bounds farther than it slid are not excluded. How far: from where
+        // the scan saw it, where a bounded object's stops lie within
+        // `bound_range_m` (a slide back past its start shows nothing beyond
+        // its first push's side).
+        const auto from = CentroidOffsets(c.motions, shape.centroid);
         double slid = 0;
-        for (const auto& d : CentroidOffsets(c.motions, shape.centroid))
-          slid = std::max(slid, d.norm());
+        for (const auto& d : from) slid = std::max(slid, (d - from.front()).norm());
         // Bayes over the two: P(slid this far | bounded) is the share of
         // stops beyond it, P(... | free) is 1.
         const double beyond = o.bounded_prior * std::max(0.0, 1.0 - slid / o.bound_range_m);
         const double bounded = beyond / (beyond + 1.0 - o.bounded_prior);
+        // A slide this short leaves a bound likely: checked the other way
+        // through the centroid (as a doubt is, above), once.
         k.confidence *= 1.0 - bounded;
+        if (bounded > o.check_slide_bounded && u.size() < 2) {
+          v.settled = false;
+          v.next = NextPush::kBoundedSide;
+          v.next_direction = -u.back()->direction;
+          v.stands_unchecked = true;
+          char buf[160];
+          std::snprintf(buf, sizeof buf,
+                        "slid only %.1f mm without a stop, so bounded at %.0f%%: a push back "
+                        "through its centroid checks it",
+                        slid * 1e3, 100 * bounded);
+          k.reason = (k.reason ? *k.reason + "; " : std::string()) + buf;
+          return v;
+        }
         if (turned_away)
           k.reason = (k.reason ? *k.reason + "; " : std::string()) + "slowed to " +
                      std::to_string(static_cast<int>(100 * turned_away->end_speed_ratio)) +
@@ -635,10 +661,11 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
       // The extent is known once pushes in two opposite-ish directions were
       // stopped (or after three pushes); until then the type is still
       // bounded, and the explorer pushes back through the centroid.
+      // Both sides were tried: a stop, and a push the other way (a stop too,
+      // or a slide whose far end is that side's limit as far as is known).
       bool opposite = false;
-      for (std::size_t i = 0; i < stops.size(); ++i)
-        for (std::size_t j = i + 1; j < stops.size(); ++j)
-          opposite = opposite || stops[i]->direction.dot(stops[j]->direction) < -0.5;
+      for (const auto* s : stops)
+        for (const auto* p : u) opposite = opposite || s->direction.dot(p->direction) < -0.5;
       k.reason = "bounded: limits are the offsets seen so far";
       const auto aside = std::find_if(stops.begin(), stops.end(), [&](const PushObservation* p) {
         return WentAsideOnly(*p, o);
@@ -736,6 +763,8 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (!(rail_direction_sigma_rad > 0)) return bad("rail_direction_sigma_rad must be > 0");
   if (!(bounded_prior >= 0 && bounded_prior < 1)) return bad("bounded_prior must be in [0, 1)");
   if (!(bound_range_m > 0)) return bad("bound_range_m must be > 0");
+  if (!(check_slide_bounded >= 0 && check_slide_bounded <= 1))
+    return bad("check_slide_bounded must be in [0, 1]");
   if (!(doubtful_ratio > 0 && doubtful_ratio < 1)) return bad("doubtful_ratio must be in (0, 1)");
   if (!(stall_ratio >= 0 && stall_ratio <= doubtful_ratio))
     return bad("stall_ratio must be in [0, doubtful_ratio]");

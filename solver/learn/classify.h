@@ -204,6 +204,11 @@ struct ClassifyOptions {
   /// farther: it does work on what it pushes).
   double aside_stop_confidence = 0.85;
   double bound_range_m = 0.025;
+  /// A free slide that leaves P(bounded) above this (see `bounded_prior`)
+  /// after one push is checked by a push back through the centroid: a short
+  /// slide, often that of a child whose carrier's top allowed only a short
+  /// push, or of a body that turned away under the finger (1: never).
+  double check_slide_bounded = 0.2;
   /// A stop seen only relative to a carrier that moved more than
   /// `dragged_carrier_m` with it is a bound no surer than this. A free child
   /// pushed through its centroid can drag its free carrier by friction and
@@ -251,6 +256,9 @@ struct Verdict {
   bool settled = false;
   NextPush next = NextPush::kRetry;
   Eigen::Vector2d next_direction = Eigen::Vector2d::Zero();  ///< kBoundedSide, kAlongRail
+  /// Unsettled, but the constraint stands as it is (with its confidence) if
+  /// the next push cannot be made: that push only checks it.
+  bool stands_unchecked = false;
   /// BIC of fixed, rail, axis, free (model selection only; +inf when not fitted).
   std::array<double, 4> bic{};
   int usable_pushes = 0;

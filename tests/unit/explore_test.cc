@@ -291,6 +291,21 @@ TEST(ExploreTest, TwoTouchingBoxesAreSplitThoughTheMarksOfTheOnePushedFarAreLess
   ExpectArcRight(e, "obj6");
 }
 
+TEST(ExploreTest, ABoundedChildThatSlidShortIsCheckedBackThroughItsCentroid) {
+  // random-75: a bounded box on a fixed plate, whose top left room for only
+  // a 10 mm push. It turned and slid 4.6 mm without a stop, and was called
+  // free at 0.74. A push back through its centroid finds its bound.
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-75-bounded-child-pushed-short.json");
+  const Explored e = Explore(s);
+  ExpectArcRight(e, "obj2");
+  bool checked = false;
+  for (const auto& p : e.out.pushes)
+    checked = checked ||
+              p.outcome.find("a push back through its centroid checks it") != std::string::npos;
+  EXPECT_TRUE(checked);
+}
+
 TEST(ExploreTest, UnderOccludedMarksALowBoxFlushAgainstATallerOneFollowsItsOwnOutline) {
   // random-3 with half the marks hidden: both boxes are tracked by their
   // outlines in the top range images. The low box's fit settled on the

@@ -95,6 +95,60 @@ TEST(ClassifyTest, AFreeSlideLeavesBoundsBeyondItAsLikelyAsTheirShare) {
   EXPECT_GT(mid.constraint.confidence, 0.8);
 }
 
+// A slide so short that a bound stays likely (P(bounded) above
+// check_slide_bounded) is checked once by a push back through the centroid:
+// a stop there is a bound with both sides tried, a long slide is free.
+TEST(ClassifyTest, AShortSlideIsCheckedByAPushBackThroughTheCentroid) {
+  std::mt19937_64 rng(41);
+  const ClassifyOptions o = Options();
+  const Eigen::Vector2d c(0.1, 0.05);
+  const PushObservation first = Observe(AboutPoint(0.12, c, {0.004, 0.0}), {1, 0}, &rng);
+  const auto check = ClassifyByModelSelection({first}, Box(c), o);
+  EXPECT_EQ(check.constraint.type, ConstraintType::kFree);
+  EXPECT_FALSE(check.settled);
+  EXPECT_EQ(check.next, NextPush::kBoundedSide);
+  EXPECT_LT(check.next_direction.x(), -0.99);
+  // Should the check not be made, the verdict stands with its doubt in it.
+  EXPECT_TRUE(check.stands_unchecked);
+  EXPECT_LT(check.constraint.confidence, 1.0 - o.check_slide_bounded);
+  ASSERT_TRUE(check.constraint.reason);
+  EXPECT_NE(check.constraint.reason->find("slid only 4.0 mm"), std::string::npos)
+      << *check.constraint.reason;
+
+  // Checked with the rule off, or after a slide long enough: settled at once.
+  ClassifyOptions off = o;
+  off.check_slide_bounded = 1;
+  EXPECT_TRUE(ClassifyByModelSelection({first}, Box(c), off).settled);
+  const auto far = ClassifyByModelSelection(
+      {Observe(AboutPoint(0.12, c, {0.02, 0.0}), {1, 0}, &rng)}, Box(c), o);
+  EXPECT_TRUE(far.settled);
+  EXPECT_FALSE(far.stands_unchecked);
+
+  // Back through the centroid (from where the first push left it) it stopped
+  // 6 mm on: bounded, with both sides tried, so settled.
+  const Eigen::Vector2d moved = c + Eigen::Vector2d(0.004, 0.0);
+  auto back = [&](double slid_m, double end_speed) {
+    model::Motion2 slide;
+    slide.t = {-slid_m, 0};
+    PushObservation p = Observe(slide, {-1, 0}, &rng, moved);
+    p.through_centroid = true;
+    p.end_speed_ratio = end_speed;
+    p.finger_travel_m = 0.05;
+    return p;
+  };
+  const auto bounded = ClassifyByModelSelection({first, back(0.010, 0.02)}, Box(moved), o);
+  EXPECT_EQ(bounded.constraint.type, ConstraintType::kBounded);
+  EXPECT_TRUE(bounded.settled);
+  // Relative to where it stopped: the first push's end, 10 mm away, is its other limit.
+  EXPECT_NEAR(bounded.constraint.limits_x.hi, 0.010, 0.001);
+  EXPECT_NEAR(bounded.constraint.limits_x.lo, 0.0, 0.001);
+  // It kept up with the finger 45 mm back: free, and sure of it.
+  const auto free = ClassifyByModelSelection({first, back(0.045, 0.9)}, Box(moved), o);
+  EXPECT_EQ(free.constraint.type, ConstraintType::kFree);
+  EXPECT_TRUE(free.settled);
+  EXPECT_GT(free.constraint.confidence, 0.95);
+}
+
 TEST(ClassifyTest, TurningAboutItsCentroidIsAnAxisWithItsCentre) {
   std::mt19937_64 rng(2);
   const Eigen::Vector2d c(0.1, 0.05);
@@ -218,7 +272,7 @@ TEST(ClassifyTest, AStallWithAMomentIsCheckedThroughTheCentroidBeforeItCountsAsA
   EXPECT_EQ(doubt.constraint.type, ConstraintType::kFree);
   EXPECT_FALSE(doubt.settled);
   EXPECT_EQ(doubt.next, NextPush::kBoundedSide);
-  EXPECT_GT(doubt.next_direction.x(), 0.99);  // the same way, through the centroid
+  EXPECT_LT(doubt.next_direction.x(), -0.99);  // back the other way, through the centroid
 
   // Through the centroid it stalls again: a bound, and the other side is next.
   model::Motion2 nudge;
@@ -270,7 +324,7 @@ TEST(ClassifyTest, ASlowdownThatTurnedAwayAsAFreeBodyDoesNeedsNoCheckPush) {
   const auto doubt = ClassifyByModelSelection({turned}, shape, Options());
   EXPECT_FALSE(doubt.settled);
   EXPECT_EQ(doubt.next, NextPush::kBoundedSide);
-  EXPECT_GT(doubt.next_direction.x(), 0.99);
+  EXPECT_LT(doubt.next_direction.x(), -0.99);
   // So is one that barely turned, a covered one, one followed by its
   // outline, one without a friction radius, and any with the rule off.
   PushObservation still = slow;
@@ -333,7 +387,7 @@ TEST(ClassifyTest, ATurnAboutAHeldCentroidIsABoundWithoutACheckPush) {
   for (const auto& [p, o] : {std::pair{turned, Options()}, std::pair{held, off}}) {
     const auto doubt = ClassifyByModelSelection({p}, shape, o);
     EXPECT_EQ(doubt.constraint.type, ConstraintType::kFree);
-    EXPECT_GT(doubt.next_direction.x(), 0.99);
+    EXPECT_LT(doubt.next_direction.x(), -0.99);
   }
   off.held_turn_radius_ratio = 1;
   EXPECT_NE(ClassifyByModelSelection({held}, shape, off)
@@ -452,7 +506,7 @@ TEST(ClassifyTest, APushWithAMomentThatAllButStoppedMetABound) {
   held.outline_tracked = false;
   const auto doubt = ClassifyByModelSelection({held}, Box(), no_stall);
   EXPECT_EQ(doubt.constraint.type, ConstraintType::kFree);
-  EXPECT_GT(doubt.next_direction.x(), 0.99);
+  EXPECT_LT(doubt.next_direction.x(), -0.99);
   no_stall.stall_ratio = 0.5;  // above doubtful_ratio
   EXPECT_NE(
       ClassifyByModelSelection({held}, Box(), no_stall).constraint.reason->find("stall_ratio"),
