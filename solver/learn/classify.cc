@@ -609,8 +609,8 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         v.next = NextPush::kBoundedSide;
         v.next_direction = -doubt->direction;
         k.reason = "slowed to " + std::to_string(static_cast<int>(100 * doubt->end_speed_ratio)) +
-                   "% of the finger's speed: a bound or a turn; checking with a push through "
-                   "its centroid";
+                   "% of the finger's speed: a bound or a turn; checking with a push back "
+                   "through its centroid";
         return v;
       }
       if (!stopped) {
@@ -625,9 +625,9 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         // stops beyond it, P(... | free) is 1.
         const double beyond = o.bounded_prior * std::max(0.0, 1.0 - slid / o.bound_range_m);
         const double bounded = beyond / (beyond + 1.0 - o.bounded_prior);
-        // A slide this short leaves a bound likely: checked the other way
-        // through the centroid (as a doubt is, above), once.
         k.confidence *= 1.0 - bounded;
+        // A slide this short leaves a bound likely: checked back through the
+        // centroid (as a doubt is, above), once.
         if (bounded > o.check_slide_bounded && u.size() < 2) {
           v.settled = false;
           v.next = NextPush::kBoundedSide;
@@ -658,11 +658,11 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
       }
       k.limits_x = x;
       k.limits_y = y;
-      // The extent is known once pushes in two opposite-ish directions were
-      // stopped (or after three pushes); until then the type is still
-      // bounded, and the explorer pushes back through the centroid.
-      // Both sides were tried: a stop, and a push the other way (a stop too,
-      // or a slide whose far end is that side's limit as far as is known).
+      // The extent is known once both sides were tried: a stop, and a push
+      // the other way (a stop too, or a slide whose far end is that side's
+      // limit as far as is known), or after three pushes; until then the
+      // type is still bounded, and the explorer pushes back through the
+      // centroid.
       bool opposite = false;
       for (const auto* s : stops)
         for (const auto* p : u) opposite = opposite || s->direction.dot(p->direction) < -0.5;
