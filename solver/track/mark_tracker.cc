@@ -176,6 +176,7 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
                                RegionsAround(frames[0], bodies, known, o.first_gate_m), o.marks),
         bodies, known, o.first_gate_m, &seen);
   std::vector<model::Motion2> current(bodies.size()), previous(bodies.size());
+  std::vector<model::Motion2> last_fitted(bodies.size());  // the last frame its marks gave
   // Each mark on its own too: where it was last seen and how it moved then.
   // What the volume saw as one object may be two, moving apart.
   std::vector<std::vector<std::optional<Eigen::Vector2d>>> mark_at(bodies.size());
@@ -238,6 +239,33 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
         for (std::size_t d = 0; d < found.size(); ++d)
           taken[k] = taken[k] || (used[d] && (found[d].pixel - more[k].pixel).norm() < 1.0);
       Reacquire(frames[f], more, bodies[b], predicted[b], o.gate_m, o.search_m, &taken, &seen[b]);
+      // Still lost in the frame after the push, where nothing moves and the
+      // finger is gone: searched again from where its marks last put it, as
+      // far as it can have gone since (a coasted prediction may have run off:
+      // random-117's child, lost for 12 frames against its bound).
+      matched = 0;
+      for (const auto& p : seen[b]) matched += p.has_value();
+      if (matched >= 2 || f + 1 != frames.size() || r.bodies[b].frames_coasted == 0 ||
+          !(o.last_frame_search_m > 0))
+        continue;
+      motion::Points2 from_last;
+      for (std::size_t i = 0; i < bodies[b].marks.size(); ++i)
+        from_last.push_back(
+            motion::Apply(last_fitted[b], r.bodies[b].first[i].value_or(bodies[b].marks[i])));
+      const double reach = o.search_m + o.last_frame_search_m;
+      const auto far = observe::DetectMarksIn(
+          frames[f], depth, RegionsAround(frames[f], {bodies[b]}, {from_last}, reach + o.gate_m),
+          o.marks);
+      // What another body's marks are stays theirs.
+      std::vector<bool> far_taken(far.size(), false);
+      for (std::size_t c = 0; c < bodies.size(); ++c)
+        for (const auto& p : seen[c]) {
+          if (!p || c == b) continue;
+          const Eigen::Vector2d px = frames[f].Project({p->x(), p->y(), bodies[c].top_height_m});
+          for (std::size_t k = 0; k < far.size(); ++k)
+            far_taken[k] = far_taken[k] || (far[k].pixel - px).norm() < 1.5;
+        }
+      Reacquire(frames[f], far, bodies[b], from_last, o.gate_m, reach, &far_taken, &seen[b]);
     }
     for (std::size_t b = 0; b < bodies.size(); ++b) {
       BodyTrack& t = r.bodies[b];
@@ -254,6 +282,7 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
       if (fit.ok()) {
         current[b] = fit.value->motion;
         current[b].rms_residual_m.reset();
+        last_fitted[b] = current[b];
       } else {
         current[b] = predicted_motion[b];
         ++t.frames_coasted;

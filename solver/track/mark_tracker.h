@@ -44,6 +44,9 @@ struct TrackOptions {
   double first_gate_m = 0.004;  ///< a first-frame mark within this of a known mark is that mark
   double gate_m = 0.004;        ///< later frames: within this of the prediction
   double search_m = 0.02;       ///< a lost body's marks are searched for this far off
+  /// and, still lost in the last frame, this much farther from where they
+  /// were last seen (the finger's 5 cm check pushes; 0: not searched again)
+  double last_frame_search_m = 0.04;
   bool IsValid(std::string* why) const;
 };
 

@@ -254,6 +254,53 @@ TEST(MarkTrackTest, AMarkLostForGoodIsAbsentAndTheRestCarryTheMotion) {
   ExpectMotionNear(t.path.back(), push.truth);
 }
 
+// Its marks out of sight for most of a push (here the block is simply not
+// rendered), a body coasts on its last speed and its prediction runs off past
+// where it stopped; in the frame after the push it is searched for again from
+// where its marks last put it.
+TEST(MarkTrackTest, ABodyLostUntilThePushEndedIsFoundAgainWhereItStopped) {
+  const scene::Scene s = Blocks(3, 1);
+  const world::Snapshot start = world::SnapshotAtRest(s);
+  world::Snapshot now = start;
+  devices::EmulatedCamera camera([&] { return now; }, s.devices.camera, s.Seed());
+  const world::Solid& block = start.solids[0];
+  auto moved_by = [&](double x) {
+    world::Snapshot w = start;
+    w.solids[0].world_T_body.pretranslate(Eigen::Vector3d(x, 0, 0));
+    return w;
+  };
+  std::vector<CameraFrame> frames;
+  // At the finger's 4 mm a frame for two frames, then out of sight for 25 (a
+  // coasted prediction goes on 100 mm more), then at rest 24 mm from the start.
+  frames.push_back(camera.Render(moved_by(0), std::nullopt, 0.0));
+  frames.push_back(camera.Render(moved_by(0.004), std::nullopt, 0.2));
+  frames.push_back(camera.Render(moved_by(0.008), std::nullopt, 0.4));
+  world::Snapshot empty = start;
+  empty.solids.clear();
+  for (int i = 0; i < 25; ++i) frames.push_back(camera.Render(empty, std::nullopt, 0.6 + 0.2 * i));
+  frames.push_back(camera.Render(moved_by(0.024), std::nullopt, 5.6));
+  const Body body = BodyOf(block);
+
+  const TrackResult r = TrackMarks(frames, {body});
+  const BodyTrack& t = r.bodies[0];
+  EXPECT_GE(t.frames_coasted, 25);
+  int found = 0;
+  for (std::size_t k = 0; k < body.marks.size(); ++k) {
+    if (!t.last[k]) continue;
+    ++found;
+    EXPECT_LT((*t.last[k] - (body.marks[k] + Eigen::Vector2d(0.024, 0))).norm(), kMarkTolM)
+        << "mark " << k;
+  }
+  EXPECT_EQ(found, static_cast<int>(body.marks.size()));
+  // Without the wider search in the last frame it stays lost.
+  TrackOptions narrow;
+  narrow.last_frame_search_m = 0;
+  int narrow_found = 0;
+  const auto nr = TrackMarks(frames, {body}, narrow);
+  for (const auto& p : nr.bodies[0].last) narrow_found += p.has_value();
+  EXPECT_LT(narrow_found, 2);
+}
+
 // The mark noise is measured on two frames of a still scene before the first
 // push. A body that moved between them (or a mark matched to a neighbour's)
 // is not noise: it must not inflate the estimate that every threshold uses.
