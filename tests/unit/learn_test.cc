@@ -711,7 +711,7 @@ TEST(ClassifyTest, AVerdictOnAnOutlinesMotionIsNoSurerThanTheOutline) {
   EXPECT_LT(Options().outline_confidence, 0.9);  // never counted as confident
 }
 
-TEST(ClassifyTest, AConfidenceCapOutsideZeroToOneIsRefusedByName) {
+TEST(ClassifyTest, AProbabilityOptionOutsideZeroToOneIsRefusedByName) {
   std::string why;
   EXPECT_TRUE(ClassifyOptions{}.IsValid(&why)) << why;
   for (const double bad : {-0.1, 1.5, std::nan("")}) {
@@ -719,6 +719,13 @@ TEST(ClassifyTest, AConfidenceCapOutsideZeroToOneIsRefusedByName) {
     o.outline_confidence = bad;
     EXPECT_FALSE(o.IsValid(&why)) << bad;
     EXPECT_NE(why.find("outline_confidence"), std::string::npos) << why;
+  }
+  // The short-slide check's threshold is a probability too.
+  for (const double bad : {-0.1, 1.5, std::nan("")}) {
+    ClassifyOptions o;
+    o.check_slide_bounded = bad;
+    EXPECT_FALSE(o.IsValid(&why)) << bad;
+    EXPECT_NE(why.find("check_slide_bounded"), std::string::npos) << why;
   }
 }
 
