@@ -236,6 +236,10 @@ constexpr double kMarkOnTopM = 0.003;
 // Two objects whose bases lie this near stand on the same base.
 constexpr double kSameBaseM = 0.003;
 
+// A push that moved a top less than this may not have uncovered anything
+// new under it: no look under it then.
+constexpr double kLookUnderPushM = 0.002;
+
 // Whether `id` stayed still, by two top range images: a flat top that
 // slides keeps its depth, so what tells is its outline, where the top meets
 // what is around it. Around its footprint (5 mm out), away from what stands
@@ -313,6 +317,8 @@ bool ExploreJobOptions::IsValid(std::string* why) const {
   if (!(push_speed_m_s > 0) || !(max_force_n > 0)) return bad("push speed and force must be > 0");
   if (!(assumed_friction > 0)) return bad("assumed_friction must be > 0");
   if (!(min_sigma_m > 0)) return bad("min_sigma_m must be > 0");
+  if (!(look_under_after_m >= 0)) return bad("look_under_after_m must be >= 0");
+  if (!left_behind.IsValid(&w)) return bad(w);
   return true;
 }
 
@@ -697,8 +703,10 @@ struct Exploration::Impl {
     std::map<std::string, double> outline_sigma;
     std::map<std::string, std::string> outline_error;
     std::set<std::string> outline_turn_unknown;
+    std::optional<RangeImage> top_after_image;  // for a look under what moved, below
     if (top_before) {
       auto top_after = d.range_sensor.Capture(top_view);
+      if (top_after.ok()) top_after_image = *top_after.value;
       auto by_outline = [&](const std::string& id) {
         const model::Node* n = m.FindNode(id);
         if (!top_after.ok()) {
@@ -954,6 +962,7 @@ struct Exploration::Impl {
       if (id != target) ++as.pushes;
     }
 
+    const Motion2 target_since_before = since_scan[target];
     // Move the graph's geometry by what each body did.
     for (auto& [id, s] : seen) {
       if (!s.motion) continue;
@@ -1000,6 +1009,57 @@ struct Exploration::Impl {
     for (auto& a : m.arcs)
       if (a.kind == model::ArcKind::kSupport && !seen.count(a.child) && moved.count(a.child))
         a.contact_polygon = learn::MovePolygon(a.contact_polygon, moved[a.child]);
+
+    // A stack the scan saw as one object (a top as wide as what it stands
+    // on: random-49, two discs of one radius): the marks are the top
+    // layer's, and a push on it may move only that layer. Where the object
+    // was and no longer is, a top range image then shows the lower layer's
+    // top instead of the floor. The lower layer is taken to stand where the
+    // scan saw the object (had the two moved together, the floor would show
+    // there, and nothing is split).
+    std::string left_behind_note;
+    if (o.look_under_after_m > 0 && parent == model::kFloorId && split_pieces.empty() &&
+        seen[target].motion && !outline_sigma.count(target)) {
+      const model::Node* n = m.FindNode(target);
+      const Polygon2 scanned =
+          learn::MovePolygon(n->footprint, motion::Inverse(since_scan[target]));
+      const Polygon2 before = learn::MovePolygon(scanned, target_since_before);
+      double from_scan = 0, this_push = 0;
+      for (std::size_t k = 0; k < scanned.size(); ++k) {
+        from_scan = std::max(from_scan, (n->footprint[k] - scanned[k]).norm());
+        this_push = std::max(this_push, (n->footprint[k] - before[k]).norm());
+      }
+      if (from_scan >= o.look_under_after_m && this_push >= kLookUnderPushM) {
+        if (!top_after_image && d.manipulator.MoveSensorTo(top_view).ok()) {
+          auto img = d.range_sensor.Capture(top_view);
+          if (img.ok()) {
+            top_after_image = *img.value;
+          } else {
+            left_behind_note = "no top range image to look under it (" + img.error + ")";
+          }
+        }
+        std::vector<learn::Neighbour> others;
+        for (const auto& other : m.nodes)
+          if (other.kind == model::NodeKind::kObject && other.id != target)
+            others.push_back({other.footprint, other.top_height});
+        const double base = n->bbox_min.z(), top = n->top_height;
+        const Polygon2 now = n->footprint;
+        const auto left = top_after_image ? learn::FindLeftBehind(*top_after_image, scanned, now,
+                                                                  base, top, others, o.left_behind)
+                                          : std::nullopt;
+        if (left) {
+          auto split = learn::SplitUnder(&m, target, scanned, left->top_m);
+          if (split.ok()) {
+            state[split.value->added] = ArcState{};
+            since_scan[split.value->added] = Motion2{};
+            left_behind_note =
+                "it left a layer behind where the scan saw it: " + split.value->added +
+                Fmt(", top %.0f mm (%.0f range returns), now under it", left->top_m * 1e3,
+                    left->returns);
+          }
+        }
+      }
+    }
 
     // Classify each arc that got evidence.
     for (const auto& id : evidence_for) {
@@ -1052,6 +1112,7 @@ struct Exploration::Impl {
     for (const auto& note : mark_notes) {
       outcome << note << "; ";
     }
+    if (!left_behind_note.empty()) outcome << left_behind_note << "; ";
     log.outcome = outcome.str();
     for (const auto& b : bodies) {
       auto it = seen.find(b.id);

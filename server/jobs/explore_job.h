@@ -16,6 +16,7 @@
 
 #include "server/jobs/scan_job.h"
 #include "solver/learn/classify.h"
+#include "solver/learn/model_update.h"
 #include "solver/learn/push_planner.h"
 #include "solver/track/mark_tracker.h"
 
@@ -41,6 +42,12 @@ struct ExploreJobOptions {
   double assumed_friction = 0.4;  ///< turns friction x weight into a mass estimate
   double min_sigma_m = 3e-5;      ///< the noise floor: mapping and model error besides pixel noise
   double neighbour_contact_m = 0.003;  ///< a stop this close to a neighbour is the neighbour's
+  /// A stack the scan saw as one object (a top as wide as what it stands
+  /// on, so that no step showed): once a push has moved a floor object's
+  /// marks this far from where the scan saw it, a top range image shows
+  /// whether it left a lower layer there (0: never looked for).
+  double look_under_after_m = 0.010;
+  learn::LeftBehindOptions left_behind;
   bool IsValid(std::string* why) const;
 };
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "solver/core/footprint.h"
 #include "solver/decompose/decompose.h"
 
 namespace hv::learn {
@@ -212,6 +213,117 @@ Result<SplitOutcome> SplitNode(model::Model* m, const std::string& id, const mot
     if (!carries) m->arcs.push_back(model::Arc::Free(part));
   }
   return R::Ok({na.id, nb.id});
+}
+
+bool LeftBehindOptions::IsValid(std::string* why) const {
+  auto bad = [&](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (!(inside_m >= 0) || !(clear_m >= 0) || !(neighbour_top_m >= 0))
+    return bad("left_behind: margins must be >= 0");
+  if (!(part_min_m > 0)) return bad("left_behind: part_min_m must be > 0");
+  if (min_returns < 1) return bad("left_behind: min_returns must be >= 1");
+  if (!(min_share > 0 && min_share <= 1)) return bad("left_behind: min_share must be in (0, 1]");
+  if (!(spread_m > 0)) return bad("left_behind: spread_m must be > 0");
+  return true;
+}
+
+std::optional<LeftBehind> FindLeftBehind(const RangeImage& after, const Polygon2& was,
+                                         const Polygon2& now, double base_m, double top_m,
+                                         const std::vector<Neighbour>& others,
+                                         const LeftBehindOptions& o) {
+  if (was.size() < 3 || !(top_m - base_m > 2 * o.part_min_m)) return std::nullopt;
+  auto clear_of = [&](const Polygon2& poly, const Eigen::Vector2d& p) {
+    return poly.size() < 3 || DistanceToPolygon(poly, p) > o.clear_m;
+  };
+  LeftBehind found;
+  std::vector<double> heights;
+  const int w = after.intrinsics.width, h = after.intrinsics.height;
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      if (!after.HasReturn(u, v)) continue;
+      const Eigen::Vector3d q = after.WorldPoint(u, v);
+      const Eigen::Vector2d p = q.head<2>();
+      if (!PolygonContains(was, p) || DistanceToOutline(was, p) < o.inside_m || !clear_of(now, p))
+        continue;
+      if (!std::all_of(others.begin(), others.end(), [&](const Neighbour& other) {
+            return clear_of(other.footprint, p) &&
+                   (q.z() > other.top_m + o.spread_m ||
+                    DistanceToPolygon(other.footprint, p) > o.neighbour_top_m);
+          }))
+        continue;
+      ++found.vacated;
+      if (q.z() > base_m + o.part_min_m && q.z() < top_m - o.part_min_m) heights.push_back(q.z());
+    }
+  }
+  // The lower layer's top is where most of them stand at one height; its
+  // sides, seen aslant, spread over every height below it (random-49: 53 of
+  // 145 returns on the top, the rest down its side).
+  std::sort(heights.begin(), heights.end());
+  std::size_t best = 0, from = 0;
+  for (std::size_t lo = 0, hi = 0; lo < heights.size(); ++lo) {
+    while (hi < heights.size() && heights[hi] <= heights[lo] + 2 * o.spread_m) ++hi;
+    if (hi - lo > best) best = hi - lo, from = lo;
+  }
+  if (static_cast<int>(best) < o.min_returns || best < o.min_share * heights.size())
+    return std::nullopt;
+  found.returns = static_cast<int>(best);
+  found.top_m = heights[from + best / 2];
+  return found;
+}
+
+Result<SplitOutcome> SplitUnder(model::Model* m, const std::string& id, const Polygon2& was,
+                                double height_m) {
+  using R = Result<SplitOutcome>;
+  model::Node* upper = nullptr;
+  for (auto& n : m->nodes)
+    if (n.id == id && n.kind == model::NodeKind::kObject) upper = &n;
+  if (!upper) return R::Fail("split: no object \"" + id + "\"");
+  const double base = upper->bbox_min.z(), top = upper->top_height;
+  if (!(height_m > base && height_m < top))
+    return R::Fail("split: the layer's height is not between the object's base and top");
+  if (was.size() < 3) return R::Fail("split: the lower layer's footprint has under 3 corners");
+  auto arc_it = std::find_if(m->arcs.begin(), m->arcs.end(), [&](const model::Arc& a) {
+    return a.kind == model::ArcKind::kSupport && a.child == id;
+  });
+  if (arc_it == m->arcs.end()) return R::Fail("split: \"" + id + "\" has no support arc");
+
+  model::Node lower = *upper;
+  lower.id = NextObjectId(*m);
+  lower.footprint = was;
+  BoxOf(was, &lower);
+  lower.bbox_max.z() = height_m;
+  lower.top_height = height_m;
+  lower.centroid << PolygonCentroid(was), 0.5 * (base + height_m);
+  lower.volume = std::abs(SignedArea(was)) * (height_m - base);
+  lower.markers.clear();  // the camera saw only the upper layer's top
+  lower.mass.reset();
+  lower.friction.reset();
+  upper->volume *= (top - height_m) / (top - base);
+  upper->bbox_min.z() = height_m;
+  upper->centroid.z() = 0.5 * (height_m + top);
+
+  // The lower layer takes the old support arc's place; the upper stands on it.
+  model::Arc below = *arc_it;
+  below.child = lower.id;
+  below.constraint = model::Constraint{};
+  below.pushes.clear();
+  below.contact_polygon = was;
+  arc_it->parent = lower.id;
+  arc_it->contact_height = height_m;
+  arc_it->contact_polygon = upper->footprint;
+  arc_it->free_space = was;  // the lower layer's top
+  // Neighbours on the same base touch the lower layer.
+  for (auto& arc : m->arcs) {
+    if (arc.kind != model::ArcKind::kAdjacent || (arc.a != id && arc.b != id)) continue;
+    const model::Node* other = m->FindNode(arc.a == id ? arc.b : arc.a);
+    if (other && std::abs(other->bbox_min.z() - base) < 0.003)
+      (arc.a == id ? arc.a : arc.b) = lower.id;
+  }
+  m->nodes.push_back(lower);
+  m->arcs.push_back(below);
+  return R::Ok({id, lower.id});
 }
 
 }  // namespace hv::learn

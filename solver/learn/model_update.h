@@ -2,13 +2,15 @@
 // Keeping the graph true to what the pushes showed: objects move (their
 // geometry follows the measured rigid motion), and what the volume saw as one
 // object splits in two when its marks move with two different rigid motions
-// (the paper's 6.1: two touching blocks of the same height).
+// (the paper's 6.1: two touching blocks of the same height), or in two
+// layers when a push moved its top and left what stood under it.
 
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "solver/core/result.h"
+#include "solver/core/sensor_data.h"
 #include "solver/model/model.h"
 #include "solver/motion/rigid_fit.h"
 
@@ -55,5 +57,55 @@ struct SplitOutcome {
 /// adjacency arc; arcs to the old node go to the part they concern.
 Result<SplitOutcome> SplitNode(model::Model* model, const std::string& id,
                                const motion::Points2& group_a, const motion::Points2& group_b);
+
+/// What a push that moved an object's top part left where the object was.
+struct LeftBehindOptions {
+  double inside_m = 0.002;  ///< returns this far inside where it was (the outline's error)
+  double clear_m = 0.004;   ///< and this far from where it is now, and from other objects
+  /// A neighbour's carved footprint may fall short of it (random-21: a
+  /// taller box's footprint took 7 mm of its lower neighbour's, whose side
+  /// showed there): returns up to a neighbour's top this near its footprint
+  /// are its top or its side, seen aslant.
+  double neighbour_top_m = 0.015;
+  double part_min_m = 0.005;  ///< each layer at least this tall (the range noise is 0.3 mm)
+  int min_returns = 20;       ///< returns on the surface left behind
+  /// Of the returns between the base and the top, the share on that surface
+  /// (the rest: the lower layer's sides, seen aslant).
+  double min_share = 0.3;
+  double spread_m = 0.003;  ///< the surface's returns lie this near its height
+  bool IsValid(std::string* why) const;
+};
+
+/// Another object, as it stands.
+struct Neighbour {
+  Polygon2 footprint;
+  double top_m = 0;
+};
+
+struct LeftBehind {
+  double top_m = 0;  ///< the height of the surface left behind, m above the floor
+  int returns = 0;   ///< the returns on it
+  int vacated = 0;   ///< the returns where it was and no longer is
+};
+
+/// A surface that a push left behind: in a top range image taken after it,
+/// the returns inside `was` (the object's footprint where the part left
+/// behind stands) but clear of `now` (its footprint after the push) and of
+/// `others` (every other object, and its top's height around it: see
+/// `LeftBehindOptions::neighbour_top_m`), of which enough stand at
+/// one height between `base_m` and `top_m`. nullopt: none, or too few
+/// returns to tell.
+std::optional<LeftBehind> FindLeftBehind(const RangeImage& after, const Polygon2& was,
+                                         const Polygon2& now, double base_m, double top_m,
+                                         const std::vector<Neighbour>& others,
+                                         const LeftBehindOptions& options);
+
+/// Splits object `id` in two layers: a new node under it, with footprint
+/// `was` from its base up to `height_m`, takes its support arc (unknown) and
+/// its neighbours on the same base; `id` keeps its footprint above
+/// `height_m` and stands on the new node, with its arc's constraint and
+/// pushes. `kept` is `id`, `added` the new node.
+Result<SplitOutcome> SplitUnder(model::Model* model, const std::string& id, const Polygon2& was,
+                                double height_m);
 
 }  // namespace hv::learn

@@ -306,6 +306,22 @@ TEST(ExploreTest, ABoundedChildThatSlidShortIsCheckedBackThroughItsCentroid) {
   EXPECT_TRUE(checked);
 }
 
+TEST(ExploreTest, AStackSeenAsOneIsSplitWhenAPushLeavesItsLowerLayerBehind) {
+  // random-49: a rail disc on a fixed disc of nearly its radius. From above
+  // no step shows, and the scan saw one object; its marks are the top
+  // disc's. A push slid the top disc 12 mm along its rail, and the top range
+  // image showed the fixed disc's top where the object had been.
+  const scene::Scene s =
+      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/random-49-stack-of-two-discs.json");
+  const Explored e = Explore(s);
+  ExpectArcRight(e, "obj2");
+  ExpectArcRight(e, "obj3");
+  bool left = false;
+  for (const auto& p : e.out.pushes)
+    left = left || p.outcome.find("it left a layer behind") != std::string::npos;
+  EXPECT_TRUE(left);
+}
+
 TEST(ExploreTest, UnderOccludedMarksALowBoxFlushAgainstATallerOneFollowsItsOwnOutline) {
   // random-3 with half the marks hidden: both boxes are tracked by their
   // outlines in the top range images. The low box's fit settled on the

@@ -1017,6 +1017,93 @@ TEST(ModelUpdateTest, TwoMarkGroupsSplitANodeIntoAdjacentHalves) {
   EXPECT_EQ(support, 2);
 }
 
+// A push moved the top layer of what the scan saw as one box 15 mm, and a
+// lower layer 20 mm tall stayed where the box was.
+TEST(ModelUpdateTest, ALayerLeftBehindTakesTheSupportArcAndCarriesThePushedTop) {
+  model::Model m = OneBox(0.06, 0.05);
+  m.nodes[2].volume = 0.06 * 0.05 * 0.04;
+  m.nodes[2].markers = {{0.01, 0.01, 0.04}, {-0.01, -0.01, 0.04}};
+  model::Node beside = m.nodes[2];
+  beside.id = "o2";
+  beside.footprint = learn::MovePolygon(beside.footprint, AboutPoint(0, {0, 0}, {0.06, 0}));
+  m.nodes.push_back(beside);
+  m.arcs.push_back(model::Arc::Support(model::kFloorId, "o2"));
+  m.arcs.push_back(model::Arc::Adjacent("o1", "o2"));
+  m.arcs[0].constraint.type = ConstraintType::kRail;
+  m.arcs[0].constraint.confidence = 0.8;
+  m.arcs[0].pushes.emplace_back();
+  const Polygon2 was = m.nodes[2].footprint;
+  MoveNode(&m.nodes[2], AboutPoint(0, {0, 0}, {-0.015, 0}));
+
+  EXPECT_FALSE(SplitUnder(&m, "o1", was, 0.045).ok());  // above its top
+  EXPECT_FALSE(SplitUnder(&m, "o9", was, 0.02).ok());
+  const auto s = SplitUnder(&m, "o1", was, 0.02);
+  ASSERT_TRUE(s.ok()) << s.error;
+  EXPECT_EQ(s.value->kept, "o1");
+  const model::Node* low = m.FindNode(s.value->added);
+  const model::Node* top = m.FindNode("o1");
+  ASSERT_TRUE(low && top);
+  EXPECT_EQ(low->footprint, was);
+  EXPECT_NEAR(low->top_height, 0.02, 1e-12);
+  EXPECT_NEAR(low->bbox_max.z(), 0.02, 1e-12);
+  EXPECT_NEAR(low->centroid.z(), 0.01, 1e-12);
+  EXPECT_NEAR(low->volume, 0.06 * 0.05 * 0.02, 1e-12);
+  EXPECT_TRUE(low->markers.empty());  // the marks are the top layer's
+  EXPECT_NEAR(top->bbox_min.z(), 0.02, 1e-12);
+  EXPECT_NEAR(top->centroid.z(), 0.03, 1e-12);
+  EXPECT_NEAR(top->centroid.x(), -0.015, 1e-12);
+  EXPECT_NEAR(top->volume, 0.06 * 0.05 * 0.02, 1e-12);
+  EXPECT_EQ(top->markers.size(), 2u);
+
+  const model::Arc* under = m.SupportOf(low->id);
+  const model::Arc* on = m.SupportOf("o1");
+  ASSERT_TRUE(under && on);
+  EXPECT_EQ(under->parent, model::kFloorId);
+  EXPECT_EQ(under->constraint.type, ConstraintType::kUnknown);
+  EXPECT_TRUE(under->pushes.empty());
+  EXPECT_EQ(on->parent, low->id);  // what the push showed is the top's, on the lower layer
+  EXPECT_EQ(on->constraint.type, ConstraintType::kRail);
+  EXPECT_EQ(on->pushes.size(), 1u);
+  EXPECT_NEAR(on->contact_height.value_or(0), 0.02, 1e-12);
+  // The neighbour on the floor touches the lower layer now.
+  bool low_beside = false, top_beside = false;
+  for (const auto& a : m.arcs) {
+    if (a.kind != model::ArcKind::kAdjacent) continue;
+    low_beside = low_beside || (a.a == low->id && a.b == "o2") || (a.b == low->id && a.a == "o2");
+    top_beside = top_beside || a.a == "o1" || a.b == "o1";
+  }
+  EXPECT_TRUE(low_beside);
+  EXPECT_FALSE(top_beside);
+}
+
+TEST(ModelUpdateTest, LeftBehindOptionsOutOfRangeAreRefusedByName) {
+  std::string why;
+  EXPECT_TRUE(LeftBehindOptions{}.IsValid(&why)) << why;
+  auto refused = [&](LeftBehindOptions o, const std::string& name) {
+    EXPECT_FALSE(o.IsValid(&why)) << name;
+    EXPECT_NE(why.find(name), std::string::npos) << why;
+  };
+  for (const double bad : {-0.1, std::nan("")}) {
+    LeftBehindOptions o;
+    o.clear_m = bad;
+    refused(o, "margins");
+    o = {};
+    o.part_min_m = bad;
+    refused(o, "part_min_m");
+    o = {};
+    o.spread_m = bad;
+    refused(o, "spread_m");
+  }
+  for (const double bad : {0.0, 1.5, std::nan("")}) {
+    LeftBehindOptions o;
+    o.min_share = bad;
+    refused(o, "min_share");
+  }
+  LeftBehindOptions o;
+  o.min_returns = 0;
+  refused(o, "min_returns");
+}
+
 TEST(ModelUpdateTest, FindSecondMotionSeparatesTwoBodiesAndNotNoise) {
   std::mt19937_64 rng(9);
   const motion::Points2 before = {{-0.05, 0.02}, {-0.05, -0.02}, {-0.01, 0.02}, {-0.01, -0.02},

@@ -1,5 +1,6 @@
 // Outline tracking: the motion of a body without visible marks, from two
-// emulated top-view range images, against the motion the scene was given.
+// emulated top-view range images, against the motion the scene was given;
+// and what such an image shows a push left behind.
 #include "solver/track/outline_tracker.h"
 
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "devices/range_sensor/range_sensor.h"
+#include "solver/learn/model_update.h"
 #include "solver/motion/rigid_fit.h"
 
 namespace hv::track {
@@ -191,6 +193,75 @@ TEST(OutlineTest, ARoundBodyGivesItsShiftButNoTurnAndNothingThereIsAnError) {
   auto none = TrackOutline(TopImage(disk(from, 1)), TopImage(disk(to, 2)), fp, 0.05, 0.08, true);
   EXPECT_FALSE(none.ok());
   EXPECT_NE(none.error.find("range pixels"), std::string::npos) << none.error;
+}
+
+// A stack the scan took for one object, after a push moved its top layer:
+// where the object was and no longer is, the top range image shows the lower
+// layer's top, not the floor. One box as tall as the two, moved as far,
+// leaves only floor there; and a neighbour standing where it was is the
+// neighbour's, not a layer.
+TEST(LeftBehindTest, ATopLayerPushedOffUncoversTheLayerUnderIt) {
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const learn::LeftBehindOptions o;
+  double worst = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const double sx = 0.045 + 0.02 * std::abs(u(rng)), sy = 0.04 + 0.02 * std::abs(u(rng));
+    const double low = 0.015 + 0.035 * std::abs(u(rng)), high = 0.02 + 0.03 * std::abs(u(rng));
+    const scene::Pose2 at{0.15 * u(rng), 0.1 * u(rng), M_PI * u(rng)};
+    // Pushed 12 to 20 mm along a random direction, turned up to 0.2 rad.
+    const double way = M_PI * u(rng), far = 0.012 + 0.008 * std::abs(u(rng));
+    const scene::Pose2 to{at.x + far * std::cos(way), at.y + far * std::sin(way),
+                          at.yaw + 0.2 * u(rng)};
+    scene::Scene stack = OneBox(sx, sy, low, at, trial + 1);
+    scene::SceneObject top;
+    top.id = "top";
+    top.on = "box";
+    top.shape = scene::Shape::Box(sx, sy, high);
+    top.pose = to;
+    top.mass = 0.1;
+    stack.objects.push_back(top);
+    const Polygon2 was = BoxFootprint(stack.objects[0]), now = BoxFootprint(top);
+    const auto left = learn::FindLeftBehind(TopImage(stack), was, now, 0.0, low + high, {}, o);
+    ASSERT_TRUE(left) << "trial " << trial;
+    worst = std::max(worst, std::abs(left->top_m - low));
+    EXPECT_NEAR(left->top_m, low, 0.0015) << "trial " << trial;
+    EXPECT_GE(left->returns, o.min_returns);
+
+    scene::Scene whole = OneBox(sx, sy, low + high, to, trial + 50);
+    EXPECT_FALSE(learn::FindLeftBehind(TopImage(whole), was, now, 0.0, low + high, {}, o))
+        << "trial " << trial;
+    EXPECT_FALSE(learn::FindLeftBehind(TopImage(stack), was, now, 0.0, low + high, {{was, low}}, o))
+        << "trial " << trial;
+  }
+  std::printf("left_behind_height_error_mm_max=%.3f\n", worst * 1e3);
+}
+
+// random-21: a taller box's carved footprint took in 10 mm of the lower box
+// beside it, whose own footprint fell 7 mm short. Pushed away, the taller box
+// uncovered the lower one's side, seen aslant from the top view: a band of
+// returns at many heights, most near its top. They are the neighbour's.
+TEST(LeftBehindTest, ANeighboursSideSeenPastItsShortFootprintIsNotALayer) {
+  const double x0 = -0.17;  // left of the sensor, which sees the +x sides
+  scene::Scene s = OneBox(0.05, 0.05, 0.048, {x0 + 0.040, 0, 0}, 3);
+  scene::SceneObject low;
+  low.id = "low";
+  low.shape = scene::Shape::Box(0.03, 0.05, 0.031);
+  low.pose = {x0 - 0.015, 0, 0};
+  low.mass = 0.2;
+  s.objects.push_back(low);
+  auto rect = [](double x_lo, double x_hi) {
+    return Polygon2{{x_lo, -0.025}, {x_hi, -0.025}, {x_hi, 0.025}, {x_lo, 0.025}};
+  };
+  const Polygon2 was = rect(x0 - 0.010, x0 + 0.050);  // at the scan, before a 15 mm push
+  const Polygon2 now = rect(x0 + 0.015, x0 + 0.065);
+  const learn::Neighbour short_of_it{rect(x0 - 0.030, x0 - 0.007), 0.031};
+  const RangeImage after = TopImage(s);
+  learn::LeftBehindOptions o;
+  EXPECT_FALSE(learn::FindLeftBehind(after, was, now, 0.0, 0.048, {short_of_it}, o));
+  o.neighbour_top_m = 0;
+  EXPECT_TRUE(learn::FindLeftBehind(after, was, now, 0.0, 0.048, {short_of_it}, o))
+      << "the side is not in view: the case is not made";
 }
 
 }  // namespace
