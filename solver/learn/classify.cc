@@ -513,9 +513,33 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         return unsettled(NextPush::kAlongRail, buf);
       }
       if (longest < o.min_rail_travel_m) {
-        // Slid along it twice and still short: at the end of a rail, or held
-        // by something; more pushes would not tell its direction.
-        char buf[160];
+        // Still short when slid along it both ways: a rail's ends cannot
+        // both lie within that slide, unless the rail is shorter than it, and
+        // that is held (random-91: 0.1 mm each way on an axis carrier,
+        // random-4: 1.3 mm on an outline-tracked one, both fixed). A rail at
+        // its end slides the other way (random-66 at 1x: 3.7 mm into its end,
+        // 33 mm out of it).
+        const PushObservation* last_along = nullptr;
+        bool both_ways = false;
+        for (const auto* p : u) {
+          if (!p->through_centroid) continue;
+          both_ways = both_ways || (last_along && p->direction.dot(last_along->direction) < -0.5);
+          last_along = p;
+        }
+        char buf[200];
+        if (both_ways) {
+          k.type = ConstraintType::kFixed;
+          k.direction = model::Constraint{}.direction;
+          k.confidence = o.held_both_ways_confidence;  // not the rail's model weight
+          std::snprintf(buf, sizeof buf,
+                        "slid at most %.1f mm without turning, along one line both ways and "
+                        "across it: held (a rail there would be shorter than that)",
+                        longest * 1e3);
+          k.reason = buf;
+          break;
+        }
+        // Slid along it twice the same way and still short (a verdict made
+        // before the rule above): at the end of a rail, or held by something.
         if (along >= 2) {
           std::snprintf(buf, sizeof buf,
                         "slid at most %.1f mm without turning, %d times along it: a rail at its "
@@ -523,7 +547,10 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
                         longest * 1e3, static_cast<int>(along));
           return unsettled(NextPush::kNone, buf);
         }
+        // Back out of the end it may have slid into; after a push along it,
+        // the other way.
         slide_along();
+        v.next_direction = last_along ? Eigen::Vector2d(-last_along->direction) : -v.next_direction;
         std::snprintf(buf, sizeof buf,
                       "slid only %.1f mm without turning: a rail; sliding it "
                       "along to measure its direction",
@@ -765,6 +792,8 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (!(bound_range_m > 0)) return bad("bound_range_m must be > 0");
   if (!(check_slide_bounded >= 0 && check_slide_bounded <= 1))
     return bad("check_slide_bounded must be in [0, 1]");
+  if (!(held_both_ways_confidence >= 0 && held_both_ways_confidence <= 1))
+    return bad("held_both_ways_confidence must be in [0, 1]");
   if (!(doubtful_ratio > 0 && doubtful_ratio < 1)) return bad("doubtful_ratio must be in (0, 1)");
   if (!(stall_ratio >= 0 && stall_ratio <= doubtful_ratio))
     return bad("stall_ratio must be in [0, doubtful_ratio]");

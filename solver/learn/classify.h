@@ -140,6 +140,11 @@ struct ClassifyOptions {
   double outline_confidence = 0.75;
   int min_marks = 2;                 ///< fewer marks seen: the push says nothing
   double min_rail_travel_m = 0.005;  ///< a rail slid less than this is slid along again
+  /// The confidence of "fixed" for a body that slid less than
+  /// `min_rail_travel_m` along one line both ways and across it: the rail
+  /// model may fit its noise better, but a rail shorter than the slide is
+  /// all it could be.
+  double held_both_ways_confidence = 0.8;
   /// A rail seen by its outline (points sigma s, longest slide L) knows its
   /// direction to about sqrt(2) s / L; above this it is slid along once more
   /// (random-8: 0.4 mm over 11.3 mm, 2.9 degrees, and it came out 2.9 off).

@@ -322,6 +322,17 @@ TEST(ExploreTest, AStackSeenAsOneIsSplitWhenAPushLeavesItsLowerLayerBehind) {
   EXPECT_TRUE(left);
 }
 
+TEST(ExploreTest, AChildThatSlidATenthOfAMillimetreAlongOneLineBothWaysIsHeld) {
+  // random-91 at 3x noise: a fixed box on an axis carrier. Relative to the
+  // carrier it slid 0.1 mm under each of three pushes, and the rail model
+  // fitted that noise best. It was slid along the rail twice the same way,
+  // and left unknown ("a rail at its end, or held"). Slid back the other
+  // way, still 0.1 mm: held, so fixed.
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-91-fixed-on-an-axis-carrier-3x-noise.json");
+  ExpectArcRight(Explore(s), "obj3");
+}
+
 TEST(ExploreTest, UnderOccludedMarksALowBoxFlushAgainstATallerOneFollowsItsOwnOutline) {
   // random-3 with half the marks hidden: both boxes are tracked by their
   // outlines in the top range images. The low box's fit settled on the

@@ -179,16 +179,33 @@ TEST(ClassifyTest, AShortSlideAsksToSlideAlongTheRail) {
   const auto v = ClassifyByModelSelection({Observe(m, {1, 0}, &rng)}, Box(), Options());
   EXPECT_FALSE(v.settled);
   EXPECT_EQ(v.next, NextPush::kAlongRail);
-  EXPECT_GT(std::abs(v.next_direction.y()), 0.99);
-  // Slid along it twice more and still short (random-4: five pushes, each
-  // 1.2 mm): at a rail's end, or held. No push would tell its direction.
-  auto along = [&](const Eigen::Vector2d& dir) {
-    PushObservation p = Observe(m, dir, &rng);
+  EXPECT_GT(v.next_direction.y(), 0.99) << "back out of the end it may have slid into";
+  auto along = [&](const model::Motion2& went, const Eigen::Vector2d& dir) {
+    PushObservation p = Observe(went, dir, &rng);
     p.through_centroid = true;
     return p;
   };
+  // Back along it, and still short: the next push goes the other way again.
+  model::Motion2 back;
+  back.t = {0.0, 0.0015};
+  const auto once =
+      ClassifyByModelSelection({Observe(m, {1, 0}, &rng), along(back, {0, 1})}, Box(), Options());
+  EXPECT_FALSE(once.settled);
+  EXPECT_EQ(once.next, NextPush::kAlongRail);
+  EXPECT_LT(once.next_direction.y(), -0.99);
+  // Short both ways along its line and across it (random-91: 0.1 mm each
+  // way): no rail's ends lie that close; held, so fixed, at a set
+  // confidence.
+  const auto held = ClassifyByModelSelection(
+      {Observe(m, {1, 0}, &rng), along(back, {0, 1}), along(m, {0, -1})}, Box(), Options());
+  EXPECT_TRUE(held.settled);
+  EXPECT_EQ(held.constraint.type, ConstraintType::kFixed);
+  EXPECT_DOUBLE_EQ(held.constraint.confidence, Options().held_both_ways_confidence);
+  EXPECT_NE(held.constraint.reason->find("both ways"), std::string::npos);
+  // Slid along it twice the same way and still short: at a rail's end, or
+  // held; no push would tell its direction.
   const auto stuck = ClassifyByModelSelection(
-      {Observe(m, {1, 0}, &rng), along({0, -1}), along({0, 1})}, Box(), Options());
+      {Observe(m, {1, 0}, &rng), along(m, {0, -1}), along(m, {0, -1})}, Box(), Options());
   EXPECT_FALSE(stuck.settled);
   EXPECT_EQ(stuck.next, NextPush::kNone);
   EXPECT_EQ(stuck.constraint.type, ConstraintType::kUnknown);
@@ -726,6 +743,12 @@ TEST(ClassifyTest, AProbabilityOptionOutsideZeroToOneIsRefusedByName) {
     o.check_slide_bounded = bad;
     EXPECT_FALSE(o.IsValid(&why)) << bad;
     EXPECT_NE(why.find("check_slide_bounded"), std::string::npos) << why;
+  }
+  for (const double bad : {-0.1, 1.5, std::nan("")}) {
+    ClassifyOptions o;
+    o.held_both_ways_confidence = bad;
+    EXPECT_FALSE(o.IsValid(&why)) << bad;
+    EXPECT_NE(why.find("held_both_ways_confidence"), std::string::npos) << why;
   }
 }
 
