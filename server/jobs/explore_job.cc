@@ -1030,6 +1030,8 @@ struct Exploration::Impl {
         this_push = std::max(this_push, (n->footprint[k] - before[k]).norm());
       }
       if (from_scan >= o.look_under_after_m && this_push >= kLookUnderPushM) {
+        Stopwatch look_watch(&timing.look_under_s);
+        ++out.looks_under;
         if (!top_after_image && d.manipulator.MoveSensorTo(top_view).ok()) {
           auto img = d.range_sensor.Capture(top_view);
           if (img.ok()) {
@@ -1052,6 +1054,7 @@ struct Exploration::Impl {
           if (split.ok()) {
             state[split.value->added] = ArcState{};
             since_scan[split.value->added] = Motion2{};
+            ++out.layers_found;
             left_behind_note =
                 "it left a layer behind where the scan saw it: " + split.value->added +
                 Fmt(", top %.0f mm (%.0f range returns), now under it", left->top_m * 1e3,

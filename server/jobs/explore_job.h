@@ -67,6 +67,7 @@ struct PushLog {
 /// Where the wall time went (for the benchmark).
 struct ExploreTimings {
   double scan_s = 0, plan_s = 0, camera_s = 0, push_s = 0, track_s = 0, learn_s = 0;
+  double look_under_s = 0;  ///< top range images and their search for a layer left behind
 };
 
 struct ExploreOutput {
@@ -76,6 +77,8 @@ struct ExploreOutput {
   /// Pushes the manipulator could not make (a fault, or a finger that
   /// touched nothing); not in `pushes`, which holds those that were made.
   int failed_pushes = 0;
+  int looks_under = 0;        ///< pushes after which a layer left behind was looked for
+  int layers_found = 0;       ///< of those, the ones that split a node in two layers
   double mark_sigma_m = 0.0;  ///< measured noise of one mark coordinate
   ExploreTimings timings;
 };

@@ -236,6 +236,9 @@ int Explore(bool quick) {
           "3f\n"
           "explore_track_s=%.3f\nexplore_learn_s=%.3f\n",
           t.scan_s, t.plan_s, t.camera_s, t.push_s, t.track_s, t.learn_s);
+      // (within explore_learn_s)
+      std::printf("explore_look_under_s=%.3f\nexplore_looks_under=%d\n", t.look_under_s,
+                  out.value->looks_under);
     }
   }
   std::sort(wall.begin(), wall.end());

@@ -79,7 +79,9 @@ const char* kClasses[] = {"unknown", "free", "bounded", "rail", "axis", "fixed"}
 
 struct ExploreTally {
   int scenes = 0, failed = 0, scenes_all_right = 0, arcs = 0, right = 0, pushes = 0,
-      confident_wrong = 0, unknown = 0, failed_pushes = 0, extra_nodes = 0;
+      confident_wrong = 0, unknown = 0, failed_pushes = 0, extra_nodes = 0, looks_under = 0,
+      layers_found = 0;
+  double look_under_s = 0;
   int scan_right_scenes = 0, scan_right_arcs = 0, scan_right_arcs_right = 0;
   int class_total[6] = {}, class_right[6] = {}, class_pushes[6] = {};
   double rail_err_sum = 0, rail_err_max = 0, axis_err_sum = 0, axis_err_max = 0;
@@ -159,6 +161,9 @@ void RunExplore(hv::scene::Scene s, double noise, hv::jobs::Estimator est, Explo
   t->right += right;
   t->pushes += sc.pushes;
   t->failed_pushes += out.value->failed_pushes;
+  t->looks_under += out.value->looks_under;
+  t->layers_found += out.value->layers_found;
+  t->look_under_s += out.value->timings.look_under_s;
   t->confident_wrong += sc.ConfidentlyWrong();
   t->extra_nodes += sc.extra_nodes;
   t->scenes_all_right += right == static_cast<int>(sc.arcs.size());
@@ -224,6 +229,10 @@ void ExploreSummary(const std::string& name, const ExploreTally& t) {
                   double(t.class_pushes[c]) / t.class_total[c]);
   // Not in pushes_per_object: attempts the manipulator could not make.
   std::printf("%s_failed_pushes=%d\n", n, t.failed_pushes);
+  std::printf("%s_looks_under=%d\n", n, t.looks_under);
+  std::printf("%s_layers_found=%d\n", n, t.layers_found);
+  std::printf("%s_look_under_s_per_look=%.3f\n", n,
+              t.looks_under > 0 ? t.look_under_s / t.looks_under : 0.0);
   if (t.rail_n)
     std::printf("%s_rail_direction_error_deg_mean=%.3f\n%s_rail_direction_error_deg_max=%.3f\n", n,
                 t.rail_err_sum / t.rail_n * 180 / M_PI, n, t.rail_err_max * 180 / M_PI);
