@@ -1018,8 +1018,9 @@ struct Exploration::Impl {
     // scan saw the object (had the two moved together, the floor would show
     // there, and nothing is split).
     std::string left_behind_note;
+    const auto target_seen = seen.find(target);
     if (o.look_under_after_m > 0 && parent == model::kFloorId && split_pieces.empty() &&
-        seen[target].motion && !outline_sigma.count(target)) {
+        target_seen != seen.end() && target_seen->second.motion && !outline_sigma.count(target)) {
       const model::Node* n = m.FindNode(target);
       const Polygon2 scanned =
           learn::MovePolygon(n->footprint, motion::Inverse(since_scan[target]));
@@ -1032,8 +1033,10 @@ struct Exploration::Impl {
       if (from_scan >= o.look_under_after_m && this_push >= kLookUnderPushM) {
         Stopwatch look_watch(&timing.look_under_s);
         ++out.looks_under;
-        if (!top_after_image && d.manipulator.MoveSensorTo(top_view).ok()) {
-          auto img = d.range_sensor.Capture(top_view);
+        if (!top_after_image) {
+          auto moved_to = d.manipulator.MoveSensorTo(top_view);
+          auto img = moved_to.ok() ? d.range_sensor.Capture(top_view)
+                                   : Result<RangeImage>::Fail(moved_to.error);
           if (img.ok()) {
             top_after_image = *img.value;
           } else {
