@@ -21,6 +21,9 @@ void BoxOf(const Polygon2& fp, model::Node* n) {
   n->bbox_max.head<2>() = hi;
 }
 
+// Two objects whose bases lie this near stand on the same base.
+constexpr double kSameBaseM = 0.003;
+
 std::string NextObjectId(const model::Model& m) {
   int top = 0;
   for (const auto& n : m.nodes)
@@ -248,9 +251,9 @@ std::optional<LeftBehind> FindLeftBehind(const RangeImage& after, const Polygon2
       if (!PolygonContains(was, p) || DistanceToOutline(was, p) < o.inside_m || !clear_of(now, p))
         continue;
       if (!std::all_of(others.begin(), others.end(), [&](const Neighbour& other) {
-            return clear_of(other.footprint, p) &&
-                   (q.z() > other.top_m + o.spread_m ||
-                    DistanceToPolygon(other.footprint, p) > o.neighbour_top_m);
+            if (other.footprint.size() < 3) return true;
+            const double d = DistanceToPolygon(other.footprint, p);
+            return d > o.clear_m && (q.z() > other.top_m + o.spread_m || d > o.neighbour_top_m);
           }))
         continue;
       ++found.vacated;
@@ -258,8 +261,8 @@ std::optional<LeftBehind> FindLeftBehind(const RangeImage& after, const Polygon2
     }
   }
   // The lower layer's top is where most of them stand at one height; its
-  // sides, seen aslant, spread over every height below it (random-49: 53 of
-  // 145 returns on the top, the rest down its side).
+  // sides, seen aslant, spread over every height below it (random-49 at 1x:
+  // 62 of 145 returns in the top's band, the rest down its side).
   std::sort(heights.begin(), heights.end());
   std::size_t best = 0, from = 0;
   for (std::size_t lo = 0, hi = 0; lo < heights.size(); ++lo) {
@@ -318,7 +321,7 @@ Result<SplitOutcome> SplitUnder(model::Model* m, const std::string& id, const Po
   for (auto& arc : m->arcs) {
     if (arc.kind != model::ArcKind::kAdjacent || (arc.a != id && arc.b != id)) continue;
     const model::Node* other = m->FindNode(arc.a == id ? arc.b : arc.a);
-    if (other && std::abs(other->bbox_min.z() - base) < 0.003)
+    if (other && std::abs(other->bbox_min.z() - base) < kSameBaseM)
       (arc.a == id ? arc.a : arc.b) = lower.id;
   }
   m->nodes.push_back(lower);
