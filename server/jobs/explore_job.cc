@@ -120,6 +120,9 @@ std::optional<double> FrictionFromWork(const devices::PushRecord& r, const track
 // A neighbour whose marks moved less than this over a push was not pushed.
 constexpr double kStillNeighbourM = 0.0005;
 constexpr double kStillNeighbourRad = 0.01;
+// Two objects whose heights overlap by less than this cannot push each other
+// (the carving's height steps are a few millimetres).
+constexpr double kHeightOverlapM = 0.003;
 
 // Below this the direction a centroid went is the marks' noise.
 constexpr double kMinHeadingMotionM = 0.0003;
@@ -876,6 +879,12 @@ struct Exploration::Impl {
             continue;
           const model::Arc* oa = m.SupportOf(other.id);
           if (!oa || oa->parent == id) continue;
+          // One wholly below or above it cannot hold it back (random-117 at
+          // 3x: a low part beside the carrier, under a child pushed over it).
+          const double base = m.SupportOf(id) ? m.SupportOf(id)->contact_height.value_or(0.0) : 0.0;
+          if (other.top_height < base + kHeightOverlapM ||
+              oa->contact_height.value_or(0.0) > n->top_height - kHeightOverlapM)
+            continue;
           auto it = seen.find(other.id);
           // A neighbour already known to slide freely that its marks saw
           // stay put was not pushed, so it held nothing back (random-54: a
@@ -902,6 +911,7 @@ struct Exploration::Impl {
               obs.end_speed_ratio = 1.0;
               obs.end_heading_rad.reset();
               obs.blocked = false;
+              obs.stopped_by_neighbour = true;
               as.failure = "stopped against " + other.id;
             }
           }

@@ -442,11 +442,6 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
   const Eigen::Vector2d last_dir = u.back()->direction;
   switch (c.type) {
     case ConstraintType::kFixed: {
-      if (MaxDirectionSpread(u) < o.min_direction_change_rad)
-        return unsettled(NextPush::kOtherDirection,
-                         "did not move when pushed along " + Vec(last_dir) +
-                             ": fixed, or a rail across that push; needs a push in another "
-                             "direction");
       // Stillness that may be an axis the finger could not turn.
       const char* maybe_axis =
           shape.round ? "round and never turned: fixed, unless an axis the finger could not turn"
@@ -457,6 +452,27 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
               ? "never turned, and its top is hidden, so it may be round: fixed, unless an axis "
                 "the finger could not turn"
               : nullptr;
+      if (MaxDirectionSpread(u) < o.min_direction_change_rad) {
+        // Held at the force limit with a moment, in one direction: only a
+        // rail across that push stays so (Fig. 9's priority asks for another
+        // direction; see ClassifyOptions::still_once_confidence).
+        const bool once =
+            o.still_once_confidence > 0 && !maybe_axis &&
+            std::all_of(u.begin(), u.end(), [](const PushObservation* p) { return p->blocked; }) &&
+            std::any_of(u.begin(), u.end(), [&](const PushObservation* p) {
+              return p->moment_arm_m >= o.still_once_min_arm_m;
+            });
+        if (!once)
+          return unsettled(NextPush::kOtherDirection,
+                           "did not move when pushed along " + Vec(last_dir) +
+                               ": fixed, or a rail across that push; needs a push in another "
+                               "direction");
+        k.confidence = std::min(k.confidence, o.still_once_confidence);
+        k.reason = "did not move at the force limit when pushed along " + Vec(last_dir) +
+                   " with a moment: fixed, unless a rail across that push (not pushed another "
+                   "way)";
+        break;
+      }
       if (maybe_axis) {
         k.confidence = std::min(k.confidence, o.round_fixed_confidence);
         k.reason = maybe_axis;
@@ -748,6 +764,11 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
     cap(o.outline_confidence,
         "its motion, or its carrier's, was seen only in the outline in range images: coarser than "
         "marks");
+  if (k.type == ConstraintType::kFree && k.confidence > o.neighbour_stop_confidence &&
+      std::any_of(u.begin(), u.end(),
+                  [](const PushObservation* p) { return p->stopped_by_neighbour; }))
+    cap(o.neighbour_stop_confidence,
+        "a neighbour stopped it: a bound of its own beyond there is not excluded");
   double still = 1.0;
   for (const auto* p : u)
     if (p->carrier_still_confidence) still = std::min(still, *p->carrier_still_confidence);
@@ -790,6 +811,11 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (!(rail_direction_sigma_rad > 0)) return bad("rail_direction_sigma_rad must be > 0");
   if (!(bounded_prior >= 0 && bounded_prior < 1)) return bad("bounded_prior must be in [0, 1)");
   if (!(bound_range_m > 0)) return bad("bound_range_m must be > 0");
+  if (!(still_once_confidence >= 0 && still_once_confidence <= 1))
+    return bad("still_once_confidence must be in [0, 1]");
+  if (!(still_once_min_arm_m >= 0)) return bad("still_once_min_arm_m must be >= 0");
+  if (!(neighbour_stop_confidence >= 0 && neighbour_stop_confidence <= 1))
+    return bad("neighbour_stop_confidence must be in [0, 1]");
   if (!(check_slide_bounded >= 0 && check_slide_bounded <= 1))
     return bad("check_slide_bounded must be in [0, 1]");
   if (!(held_both_ways_confidence >= 0 && held_both_ways_confidence <= 1))
@@ -877,7 +903,9 @@ Verdict ClassifyByModelSelection(const std::vector<PushObservation>& pushes,
 }
 
 Verdict ClassifyPaper(const std::vector<PushObservation>& pushes, const ChildShape& shape,
-                      const ClassifyOptions& o) {
+                      const ClassifyOptions& options) {
+  ClassifyOptions o = options;
+  o.still_once_confidence = 0;  // the paper's rule: stillness needs two directions
   Verdict none;
   none.bic = {kInf, kInf, kInf, kInf};
   std::string why;

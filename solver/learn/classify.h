@@ -83,6 +83,9 @@ struct PushObservation {
   /// taken as none, because its own pushes never moved it: the verdict is no
   /// surer than that carrier's `fixed` (nullopt: the carrier's motion was seen).
   std::optional<double> carrier_still_confidence;
+  /// A neighbour stopped it, not a bound of its own (the explorer's finding):
+  /// the push shows no bound up to there, and says nothing beyond.
+  bool stopped_by_neighbour = false;
   /// How far its carrier moved at the child's centroid during the push (0 on
   /// the floor): a child pushed through its centroid drags its carrier along
   /// by friction, so a stop relative to a carrier that went too is weaker.
@@ -128,6 +131,16 @@ struct ClassifyOptions {
   double axis_steady_pivot_m = 0.001;
   double axis_steady_turn_rad = 0.3;
   double min_direction_change_rad = M_PI / 3;
+  /// Still at the force limit under pushes in one direction, one of them with
+  /// an arm of `still_once_min_arm_m` or more, a body that is not round is
+  /// fixed at this confidence without a push in another direction (0: the
+  /// paper's rule, always that push; ClassifyPaper keeps it). Only a rail
+  /// across the push stays so. Measured over 120 random scenes: of the 99
+  /// (3x noise) and 101 (1x) first pushes that moved nothing, 91 and 92 were
+  /// on fixed bodies, 5 and 7 on round axes (which keep the paper's rule), 2
+  /// and 1 on bounded ones at a stop, and 1 each on a rail.
+  double still_once_confidence = 0.85;
+  double still_once_min_arm_m = 0.005;
   double paper_threshold_m = 0.005;  ///< the paper's 5 mm (ClassifyPaper only)
   /// The most a verdict resting on a turn nobody could see is worth: a round
   /// object's stillness, or a child whose round carrier moved.
@@ -212,8 +225,11 @@ struct ClassifyOptions {
   /// A free slide that leaves P(bounded) above this (see `bounded_prior`)
   /// after one push is checked by a push back through the centroid: a short
   /// slide, often that of a child whose carrier's top allowed only a short
-  /// push, or of a body that turned away under the finger (1: never).
-  double check_slide_bounded = 0.2;
+  /// push, or of a body that turned away under the finger (1: never). At 0.2
+  /// over 120 random scenes, 14 bounded objects at 3x noise (and 17 at 1x)
+  /// were called free; at 0.1 the check found 5 and 3 more (with the pushes
+  /// that `still_once_confidence` saves: 1.48 per object either way).
+  double check_slide_bounded = 0.1;
   /// A stop seen only relative to a carrier that moved more than
   /// `dragged_carrier_m` with it is a bound no surer than this. A free child
   /// pushed through its centroid can drag its free carrier by friction and
@@ -247,6 +263,11 @@ struct ClassifyOptions {
   /// 1.00). The verdict is then no surer than `non_rigid_confidence`: over
   /// 120 random scenes at 1x and 3x noise, 19 of the 21 verdicts above it
   /// were right, and the 2 wrong ones were at 1.00.
+  /// A free verdict from pushes one of which a neighbour stopped is no surer
+  /// than this: a bound beyond the neighbour is not excluded (random-50 under
+  /// occluded marks at 3x: a bounded box pushed back into its neighbour was
+  /// free at 0.90).
+  double neighbour_stop_confidence = 0.85;
   double max_rigid_misfit = 10.0;
   double non_rigid_confidence = 0.85;
   bool IsValid(std::string* why) const;

@@ -92,7 +92,15 @@ TEST(ExploreTest, TwoTouchingBlocksSplitAndOneBlockStaysWhole) {
   EXPECT_EQ(adjacent, 1);
   const Explored one = Explore(Reference("single-block"));
   EXPECT_EQ(one.score.nodes, 1);
-  EXPECT_EQ(one.out.pushes.size(), 1u) << "a free block needs one push";
+  // A free block needs one push, and one back through its centroid when it
+  // slid less far than a bound might lie (ClassifyOptions::check_slide_bounded).
+  ASSERT_GE(one.out.pushes.size(), 1u);
+  ASSERT_LE(one.out.pushes.size(), 2u);
+  if (one.out.pushes.size() == 2) {
+    EXPECT_NE(one.out.pushes[0].outcome.find("a push back through its centroid checks it"),
+              std::string::npos)
+        << one.out.pushes[0].outcome;
+  }
 }
 
 TEST(ExploreTest, PushesPerObjectStayWithinTheBudget) {

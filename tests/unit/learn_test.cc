@@ -242,13 +242,46 @@ TEST(ClassifyTest, ARailSeenByItsOutlineIsSlidBackAlongItToKnowItsDirection) {
       ClassifyByModelSelection({Observe(there, {0.34, 0.94}, &rng)}, Box(), Options()).settled);
 }
 
-TEST(ClassifyTest, StillnessIsFixedOnlyAfterTwoDirections) {
+TEST(ClassifyTest, StillnessIsFixedAfterTwoDirectionsOrOneHeldAtTheForceLimitWithAMoment) {
   std::mt19937_64 rng(5);
   const auto one = ClassifyByModelSelection({Observe({}, {1, 0}, &rng)}, Box(), Options());
   EXPECT_FALSE(one.settled);
   EXPECT_EQ(one.constraint.type, ConstraintType::kUnknown);
   EXPECT_EQ(one.next, NextPush::kOtherDirection);
   EXPECT_NE(one.constraint.reason->find("rail across"), std::string::npos);
+  // Held at the force limit with a 20 mm arm: only a rail across the push
+  // stays so, and the verdict says so, at no more than still_once_confidence.
+  std::mt19937_64 rng_once(55);
+  PushObservation held = Observe({}, {1, 0}, &rng_once);
+  held.blocked = true;
+  held.moment_arm_m = 0.02;
+  const auto once = ClassifyByModelSelection({held}, Box(), Options());
+  EXPECT_TRUE(once.settled);
+  EXPECT_EQ(once.constraint.type, ConstraintType::kFixed);
+  EXPECT_LE(once.constraint.confidence, Options().still_once_confidence);
+  EXPECT_GT(once.constraint.confidence, 0.5);
+  ASSERT_TRUE(once.constraint.reason);
+  EXPECT_NE(once.constraint.reason->find("unless a rail across"), std::string::npos);
+  // Not so: without a moment (an axis through the contact line would stay
+  // too), short of the force limit, round, with the option off, or by the
+  // paper's rule.
+  auto expect_another_direction = [&](const PushObservation& p, const ChildShape& shape,
+                                      const ClassifyOptions& o, bool paper, const char* why) {
+    const auto v = paper ? ClassifyPaper({p}, shape, o) : ClassifyByModelSelection({p}, shape, o);
+    EXPECT_FALSE(v.settled) << why;
+    EXPECT_EQ(v.next, NextPush::kOtherDirection) << why;
+  };
+  PushObservation no_arm = held;
+  no_arm.moment_arm_m = 0.002;
+  expect_another_direction(no_arm, Box(), Options(), false, "no moment");
+  PushObservation not_blocked = held;
+  not_blocked.blocked = false;
+  expect_another_direction(not_blocked, Box(), Options(), false, "short of the force limit");
+  expect_another_direction(held, {{0.1, 0.05}, true}, Options(), false, "round");
+  ClassifyOptions off = Options();
+  off.still_once_confidence = 0;
+  expect_another_direction(held, Box(), off, false, "option off");
+  expect_another_direction(held, Box(), Options(), true, "the paper's rule");
   const auto two = ClassifyByModelSelection(
       {Observe({}, {1, 0}, &rng), Observe({}, {0.2, 1}, &rng)}, Box(), Options());
   EXPECT_TRUE(two.settled);
@@ -430,10 +463,13 @@ TEST(ClassifyTest, ACentroidThatWentOffToTheSideOfThePushMetABound) {
   ahead.end_heading_rad = 1.0;
   through.through_centroid = true;
   outline.outline_tracked = true;
-  ClassifyOptions off = Options();
+  // (A 10 mm slide may lie short of a bound: that check is off here.)
+  ClassifyOptions unchecked = Options();
+  unchecked.check_slide_bounded = 1;
+  ClassifyOptions off = unchecked;
   off.free_heading_max_rad = M_PI;
-  for (const auto& [p, o] : {std::pair{ahead, Options()}, std::pair{through, Options()},
-                             std::pair{outline, Options()}, std::pair{aside, off}}) {
+  for (const auto& [p, o] : {std::pair{ahead, unchecked}, std::pair{through, unchecked},
+                             std::pair{outline, unchecked}, std::pair{aside, off}}) {
     const auto free = ClassifyByModelSelection({p}, Box(), o);
     EXPECT_EQ(free.constraint.type, ConstraintType::kFree);
     EXPECT_TRUE(free.settled);
@@ -750,6 +786,38 @@ TEST(ClassifyTest, AProbabilityOptionOutsideZeroToOneIsRefusedByName) {
     EXPECT_FALSE(o.IsValid(&why)) << bad;
     EXPECT_NE(why.find("held_both_ways_confidence"), std::string::npos) << why;
   }
+  for (const double bad : {-0.1, 1.5, std::nan("")}) {
+    ClassifyOptions o;
+    o.still_once_confidence = bad;
+    EXPECT_FALSE(o.IsValid(&why)) << bad;
+    EXPECT_NE(why.find("still_once_confidence"), std::string::npos) << why;
+  }
+  ClassifyOptions o;
+  o.still_once_min_arm_m = -0.001;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("still_once_min_arm_m"), std::string::npos) << why;
+}
+
+TEST(ClassifyTest, AFreeSlideThatANeighbourStoppedLeavesABoundBeyondItPossible) {
+  // random-50 under occluded marks at 3x: a bounded box pushed back into its
+  // neighbour; the explorer took the stop as the neighbour's, and the slide
+  // that far made it free at 0.90.
+  std::mt19937_64 rng(50);
+  PushObservation slid = Observe(AboutPoint(0.15, {0.13, 0.07}, {0.03, 0.004}), {1, 0}, &rng);
+  const auto clear = ClassifyByModelSelection({slid}, Box(), Options());
+  ASSERT_EQ(clear.constraint.type, ConstraintType::kFree);
+  ASSERT_GT(clear.constraint.confidence, Options().neighbour_stop_confidence);
+  slid.stopped_by_neighbour = true;
+  const auto against = ClassifyByModelSelection({slid}, Box(), Options());
+  EXPECT_EQ(against.constraint.type, ConstraintType::kFree);
+  EXPECT_DOUBLE_EQ(against.constraint.confidence, Options().neighbour_stop_confidence);
+  ASSERT_TRUE(against.constraint.reason);
+  EXPECT_NE(against.constraint.reason->find("a neighbour stopped it"), std::string::npos);
+  ClassifyOptions bad = Options();
+  bad.neighbour_stop_confidence = 1.5;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("neighbour_stop_confidence"), std::string::npos) << why;
 }
 
 TEST(ClassifyTest, AVerdictOnARoundCarrierWhoseTurnWasNotSeenIsAGuess) {
