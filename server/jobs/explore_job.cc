@@ -123,6 +123,15 @@ constexpr double kStillNeighbourRad = 0.01;
 // Two objects whose heights overlap by less than this cannot push each other
 // (the carving's height steps are a few millimetres).
 constexpr double kHeightOverlapM = 0.003;
+// A child's marks stand for its carrier's motion only where they agree with
+// the carrier's outline this well (or three of the outline's sigmas).
+constexpr double kRiderAgreesM = 0.001;
+// A round outline that moved no more than this shows no slide.
+constexpr double kRiderOutlineStillM = 0.003;
+// A child that turned by at least this about a point this near its carrier's
+// known axis turned with the carrier.
+constexpr double kRiderMinTurnRad = 0.01;
+constexpr double kRiderPivotM = 0.002;
 
 // Below this the direction a centroid went is the marks' noise.
 constexpr double kMinHeadingMotionM = 0.0003;
@@ -773,6 +782,51 @@ struct Exploration::Impl {
         }
       }
     }
+    // A pushed body with no marks whose turn its outline cannot show (round,
+    // or no outline at all) turns what rides on it: the marks of a child that
+    // moved with it are its own motion (random-80: a covered cylinder on its
+    // axis turned 1.4 degrees before the force limit, and the box fixed on it
+    // with it; the cylinder's round outline showed nothing). Only where the
+    // outline shows no slide: one that slid keeps its outline, since a round
+    // body slid by a finger with no grip does not turn, as a rail does not
+    // (under that fault, 6 free bodies at 3x became rails). The child must
+    // agree with the outline's translation, where there is one.
+    std::string rider;  // the child whose marks stand for the target's
+    if (target_unmarked) {
+      const auto own = seen.find(target);
+      const model::Node* pushed_node = m.FindNode(target);
+      bool own_turn_unseen =
+          own == seen.end() || !own->second.motion || outline_turn_unknown.count(target);
+      if (own_turn_unseen && pushed_node && own != seen.end() && own->second.motion) {
+        const Eigen::Vector2d c = pushed_node->centroid.head<2>();
+        own_turn_unseen = (motion::Apply(*own->second.motion, c) - c).norm() <= kRiderOutlineStillM;
+      }
+      for (const auto& child : m.nodes) {
+        if (!own_turn_unseen || !pushed_node) break;
+        const model::Arc* ca = m.SupportOf(child.id);
+        const auto cs = seen.find(child.id);
+        if (!ca || ca->parent != target || cs == seen.end() || !cs->second.motion ||
+            cs->second.before.size() < 2)
+          continue;
+        if (own != seen.end() && own->second.motion) {
+          const Eigen::Vector2d c = pushed_node->centroid.head<2>();
+          const double apart =
+              (motion::Apply(*cs->second.motion, c) - motion::Apply(*own->second.motion, c)).norm();
+          const auto sg = outline_sigma.find(target);
+          const double allowed =
+              std::max(kRiderAgreesM, 3 * (sg == outline_sigma.end() ? 0.0 : sg->second));
+          if (apart > allowed) continue;
+        }
+        seen[target] = cs->second;
+        outline_sigma.erase(target);
+        outline_turn_unknown.erase(target);
+        outline_error.erase(target);
+        mark_notes.push_back("its motion is that of " + child.id + "'s marks, which rode on it");
+        rider = child.id;
+        break;
+      }
+    }
+
     // Which part the finger pushed (after a split, the one nearest the contact).
     std::vector<std::string> evidence_for = {target};
     if (!split_pieces.empty() &&
@@ -802,6 +856,24 @@ struct Exploration::Impl {
         // gives the verdict more than a guess's confidence.
         carrier_turn_assumed = outline_turn_unknown.count(par) && par_motion->t.norm() > 0.001;
       }
+      // A carrier known to turn on its axis, whose turn no one saw (a round
+      // outline, or none): a child that turned about that axis turned with
+      // it (random-80: a box fixed on a covered cylinder on its axis, pushed,
+      // turned both; taken as the carrier still, the box had moved on it).
+      if (par != model::kFloorId && cs.motion &&
+          (!ps || !ps->motion || outline_turn_unknown.count(par))) {
+        const auto carrier = state.find(par);
+        const auto pivot = motion::FixedPoint(*cs.motion);
+        if (carrier != state.end() && carrier->second.verdict.settled &&
+            carrier->second.verdict.constraint.type == ConstraintType::kAxis && pivot &&
+            std::abs(cs.motion->theta) >= kRiderMinTurnRad &&
+            (*pivot - carrier->second.verdict.constraint.center).norm() <= kRiderPivotM) {
+          par_motion = *cs.motion;
+          carrier_turn_assumed = false;
+          mark_notes.push_back(id + " turned about " + par +
+                               "'s axis: taken as its carrier's turn");
+        }
+      }
       // Neither marks nor outline followed the carrier (hidden under a wider
       // child: random-7). If the finger itself never moved it, the child's
       // friction did not either, as far as the model can tell.
@@ -812,6 +884,12 @@ struct Exploration::Impl {
             carrier->second.verdict.constraint.type == ConstraintType::kFixed) {
           par_motion = Motion2{};
           carrier_still_confidence = carrier->second.verdict.constraint.confidence;
+        } else if (carrier != state.end() && carrier->second.verdict.settled &&
+                   carrier->second.verdict.constraint.type == ConstraintType::kAxis) {
+          // On its axis it cannot have gone anywhere; how far it turned no one
+          // saw: taken as not at all, and the verdict is a guess.
+          par_motion = Motion2{};
+          carrier_turn_assumed = true;
         }
       }
       model::PushEvidence ev;
@@ -832,10 +910,12 @@ struct Exploration::Impl {
       obs.through_centroid = intent.kind == learn::PushIntent::Kind::kThroughCentroid;
       obs.moment_arm_m = plan.value->moment_arm_m;
       obs.finger_travel_m = pushed.value->travel_after_contact_m;
+      // (Followed by the marks of what rode on it: by that body's path.)
+      const std::string& tracked_as = id == target && !rider.empty() ? rider : id;
       for (const auto& bt : log.tracks.bodies) {
         const model::Node* n = m.FindNode(id);
         // (A body that split has no one path to judge by.)
-        if (bt.id == id && n && !bt.path.empty() && split_pieces.empty()) {
+        if (bt.id == tracked_as && n && !bt.path.empty() && split_pieces.empty()) {
           const track::BodyTrack* carrier = nullptr;
           for (const auto& pt : log.tracks.bodies)
             if (pt.id == par && !pt.path.empty() && pt.frames_coasted == 0) carrier = &pt;

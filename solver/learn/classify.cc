@@ -758,7 +758,8 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
         return p->carrier_turn_assumed;
       }))
     cap(o.round_fixed_confidence,
-        "its round carrier moved and its turn could not be seen: taken as none");
+        "its carrier's turn could not be seen (a round outline, or none, on a moving or turning "
+        "carrier): taken as none");
   if (k.confidence > o.outline_confidence &&
       std::any_of(u.begin(), u.end(), [](const PushObservation* p) { return p->outline_tracked; }))
     cap(o.outline_confidence,

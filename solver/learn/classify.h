@@ -76,7 +76,8 @@ struct PushObservation {
   /// false when a turn could not have been seen (a round body followed by its
   /// outline): sliding without turning then says nothing about a rail.
   bool turn_seen = true;
-  /// The carrier moved but its turn could not be seen (a round outline):
+  /// The carrier moved, or may have turned on its axis, but its turn could not
+  /// be seen (a round outline, or none):
   /// `before`/`after` take it as not turned, so the verdict is a guess.
   bool carrier_turn_assumed = false;
   /// The carrier's motion was not seen at all (no marks, no outline) and was

@@ -218,17 +218,18 @@ TEST(ExploreTest, ABoundedBoxThatTurnsAtItsStopIsNotAnAxis) {
   ExpectArcRight(e, "obj3");
 
   // In the same scene (one exploration serves both, as it is slow under the
-  // sanitizers): a box covers the axis cylinder it stands on, so neither
+  // sanitizers): a free box covers the axis cylinder it stands on, so neither
   // marks nor the outline follow the cylinder when the box is pushed. The
-  // cylinder never moved under the finger (fixed at 0.5: round, so perhaps
-  // an axis), and the box's motion is taken as relative to a still carrier,
-  // no surer than that. It was unknown.
+  // box's marks showed the cylinder turn under the finger (an axis), and the
+  // box's own motion is taken as relative to a carrier that did not turn, no
+  // surer than a guess. It was unknown, then free at 0.5 on a "fixed" carrier.
+  ExpectArcRight(e, "obj0");
   const auto* a = ExpectArcRight(e, "obj1");
   ASSERT_TRUE(a && !a->node_id.empty());
   EXPECT_LE(a->confidence, 0.5);
   const model::Arc* arc = e.out.model.SupportOf(a->node_id);
   ASSERT_TRUE(arc && arc->constraint.reason);
-  EXPECT_NE(arc->constraint.reason->find("carrier's motion was not seen"), std::string::npos)
+  EXPECT_NE(arc->constraint.reason->find("carrier's turn could not be seen"), std::string::npos)
       << *arc->constraint.reason;
 }
 
@@ -339,6 +340,30 @@ TEST(ExploreTest, AChildThatSlidATenthOfAMillimetreAlongOneLineBothWaysIsHeld) {
   const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
                                               "/random-91-fixed-on-an-axis-carrier-3x-noise.json");
   ExpectArcRight(Explore(s), "obj3");
+}
+
+TEST(ExploreTest, ACoveredCylinderOnItsAxisIsSeenToTurnByTheBoxFixedOnIt) {
+  // random-80 at 3x noise: a box fixed on a cylinder on its axis covers it,
+  // so the cylinder has no marks and its round outline shows no turn. Pushed
+  // at its side, it turned 1.4 degrees before the force limit, and the box
+  // with it; it was called fixed at 0.50 ("round and never turned"), and the
+  // box, pushed, turned both, so it seemed to move on its carrier (bounded).
+  // The box's marks now stand for the cylinder's motion, and a child that
+  // turns about its carrier's known axis turns with it.
+  const scene::Scene s =
+      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                           "/random-80-fixed-box-on-a-covered-axis-cylinder-3x-noise.json");
+  const Explored e = Explore(s);
+  ExpectArcRight(e, "obj1");
+  ExpectArcRight(e, "obj2");
+  bool rode = false, turned_with = false;
+  for (const auto& p : e.out.pushes) {
+    rode = rode || p.outcome.find("marks, which rode on it") != std::string::npos;
+    turned_with = turned_with || p.outcome.find("taken as its carrier's turn") != std::string::npos;
+  }
+  EXPECT_TRUE(rode);
+  EXPECT_TRUE(turned_with);
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
 }
 
 TEST(ExploreTest, UnderOccludedMarksALowBoxFlushAgainstATallerOneFollowsItsOwnOutline) {
