@@ -792,32 +792,31 @@ struct Exploration::Impl {
     // (under that fault, 6 free bodies at 3x became rails). The child must
     // agree with the outline's translation, where there is one.
     std::string rider;  // the child whose marks stand for the target's
-    if (target_unmarked) {
+    const model::Node* pushed_node = target_unmarked ? m.FindNode(target) : nullptr;
+    if (pushed_node) {
       const auto own = seen.find(target);
-      const model::Node* pushed_node = m.FindNode(target);
-      bool own_turn_unseen =
-          own == seen.end() || !own->second.motion || outline_turn_unknown.count(target);
-      if (own_turn_unseen && pushed_node && own != seen.end() && own->second.motion) {
-        const Eigen::Vector2d c = pushed_node->centroid.head<2>();
-        own_turn_unseen = (motion::Apply(*own->second.motion, c) - c).norm() <= kRiderOutlineStillM;
-      }
+      const Motion2* outline_motion =
+          own != seen.end() && own->second.motion ? &*own->second.motion : nullptr;
+      const Eigen::Vector2d c = pushed_node->centroid.head<2>();
+      // No outline motion, or a round outline that did not slide.
+      const bool take_rider = !outline_motion || (outline_turn_unknown.count(target) &&
+                                                  (motion::Apply(*outline_motion, c) - c).norm() <=
+                                                      kRiderOutlineStillM);
+      const auto sg = outline_sigma.find(target);
+      const double allowed =
+          std::max(kRiderAgreesM, 3 * (sg == outline_sigma.end() ? 0.0 : sg->second));
       for (const auto& child : m.nodes) {
-        if (!own_turn_unseen || !pushed_node) break;
+        if (!take_rider) break;
         const model::Arc* ca = m.SupportOf(child.id);
         const auto cs = seen.find(child.id);
         if (!ca || ca->parent != target || cs == seen.end() || !cs->second.motion ||
             cs->second.before.size() < 2)
           continue;
-        if (own != seen.end() && own->second.motion) {
-          const Eigen::Vector2d c = pushed_node->centroid.head<2>();
-          const double apart =
-              (motion::Apply(*cs->second.motion, c) - motion::Apply(*own->second.motion, c)).norm();
-          const auto sg = outline_sigma.find(target);
-          const double allowed =
-              std::max(kRiderAgreesM, 3 * (sg == outline_sigma.end() ? 0.0 : sg->second));
-          if (apart > allowed) continue;
-        }
-        seen[target] = cs->second;
+        if (outline_motion &&
+            (motion::Apply(*cs->second.motion, c) - motion::Apply(*outline_motion, c)).norm() >
+                allowed)
+          continue;
+        seen[target] = cs->second;  // (outline_motion is not used after this)
         outline_sigma.erase(target);
         outline_turn_unknown.erase(target);
         outline_error.erase(target);
@@ -953,6 +952,7 @@ struct Exploration::Impl {
           cs.motion) {
         const model::Node* n = m.FindNode(id);
         const Polygon2 moved = learn::MovePolygon(n->footprint, *cs.motion);
+        const double base = a->contact_height.value_or(0.0);
         for (const auto& other : m.nodes) {
           if (other.kind != model::NodeKind::kObject || other.id == id || other.id == par ||
               other.footprint.size() < 3)
@@ -961,7 +961,6 @@ struct Exploration::Impl {
           if (!oa || oa->parent == id) continue;
           // One wholly below or above it cannot hold it back (random-117 at
           // 3x: a low part beside the carrier, under a child pushed over it).
-          const double base = m.SupportOf(id) ? m.SupportOf(id)->contact_height.value_or(0.0) : 0.0;
           if (other.top_height < base + kHeightOverlapM ||
               oa->contact_height.value_or(0.0) > n->top_height - kHeightOverlapM)
             continue;

@@ -767,30 +767,19 @@ TEST(ClassifyTest, AVerdictOnAnOutlinesMotionIsNoSurerThanTheOutline) {
 TEST(ClassifyTest, AProbabilityOptionOutsideZeroToOneIsRefusedByName) {
   std::string why;
   EXPECT_TRUE(ClassifyOptions{}.IsValid(&why)) << why;
-  for (const double bad : {-0.1, 1.5, std::nan("")}) {
-    ClassifyOptions o;
-    o.outline_confidence = bad;
-    EXPECT_FALSE(o.IsValid(&why)) << bad;
-    EXPECT_NE(why.find("outline_confidence"), std::string::npos) << why;
-  }
-  // The short-slide check's threshold is a probability too.
-  for (const double bad : {-0.1, 1.5, std::nan("")}) {
-    ClassifyOptions o;
-    o.check_slide_bounded = bad;
-    EXPECT_FALSE(o.IsValid(&why)) << bad;
-    EXPECT_NE(why.find("check_slide_bounded"), std::string::npos) << why;
-  }
-  for (const double bad : {-0.1, 1.5, std::nan("")}) {
-    ClassifyOptions o;
-    o.held_both_ways_confidence = bad;
-    EXPECT_FALSE(o.IsValid(&why)) << bad;
-    EXPECT_NE(why.find("held_both_ways_confidence"), std::string::npos) << why;
-  }
-  for (const double bad : {-0.1, 1.5, std::nan("")}) {
-    ClassifyOptions o;
-    o.still_once_confidence = bad;
-    EXPECT_FALSE(o.IsValid(&why)) << bad;
-    EXPECT_NE(why.find("still_once_confidence"), std::string::npos) << why;
+  const std::pair<double ClassifyOptions::*, const char*> probabilities[] = {
+      {&ClassifyOptions::outline_confidence, "outline_confidence"},
+      {&ClassifyOptions::check_slide_bounded, "check_slide_bounded"},
+      {&ClassifyOptions::held_both_ways_confidence, "held_both_ways_confidence"},
+      {&ClassifyOptions::still_once_confidence, "still_once_confidence"},
+  };
+  for (const auto& [field, name] : probabilities) {
+    for (const double bad : {-0.1, 1.5, std::nan("")}) {
+      ClassifyOptions o;
+      o.*field = bad;
+      EXPECT_FALSE(o.IsValid(&why)) << name << " = " << bad;
+      EXPECT_NE(why.find(name), std::string::npos) << why;
+    }
   }
   ClassifyOptions o;
   o.still_once_min_arm_m = -0.001;
