@@ -133,6 +133,11 @@ constexpr double kRiderOutlineStillM = 0.003;
 constexpr double kRiderMinTurnRad = 0.01;
 constexpr double kRiderPivotM = 0.002;
 
+// A round outline's turn from its marks: each within this (or three of the
+// outline's sigmas) of where the turn puts it, the turn at most this.
+constexpr double kTurnByMarksM = 0.001;
+constexpr double kTurnByMarksMaxRad = M_PI / 3;
+
 // Below this the direction a centroid went is the marks' noise.
 constexpr double kMinHeadingMotionM = 0.0003;
 
@@ -750,6 +755,52 @@ struct Exploration::Impl {
         outline_sigma[id] = t.value->sigma_m;
         if (!t.value->angle_known) outline_turn_unknown.insert(id);
       };
+      // A round outline shows where the centre went, not the turn: two or
+      // more of its marks in the frame after the push give that, where the
+      // tracker lost them on the way (random-27 at 3x: a carrier's three
+      // marks, hidden under its child when the push began, all three in
+      // view at its end).
+      auto turn_by_marks = [&](const std::string& id) {
+        const model::Node* n = m.FindNode(id);
+        const auto it = seen.find(id);
+        if (!n || n->markers.empty() || !outline_turn_unknown.count(id) || it == seen.end() ||
+            !it->second.motion)
+          return;
+        const auto body = std::find_if(bodies.begin(), bodies.end(),
+                                       [&](const track::Body& b) { return b.id == id; });
+        if (body == bodies.end()) return;
+        std::vector<Eigen::Vector2d> taken;
+        const CameraFrame& last = frames.back();
+        for (const auto& bt : log.tracks.bodies) {
+          if (bt.id == id) continue;
+          const auto other = std::find_if(bodies.begin(), bodies.end(),
+                                          [&](const track::Body& b) { return b.id == bt.id; });
+          if (other == bodies.end()) continue;
+          for (const auto& p : bt.last)
+            if (p) taken.push_back(last.Project({p->x(), p->y(), other->top_height_m}));
+        }
+        const Eigen::Vector2d c = n->centroid.head<2>();
+        const Eigen::Vector2d c_after = motion::Apply(*it->second.motion, c);
+        const double tolerance = std::max(kTurnByMarksM, 3 * outline_sigma[id]);
+        const auto turn = track::TurnAboutKnownCentre(last, *body, c, c_after, taken, tolerance,
+                                                      kTurnByMarksMaxRad, o.track);
+        // Two marks or more: their own rigid fit, as good as tracked marks
+        // (one mark's turn would carry the outline's error in its place).
+        if (!turn || turn->marks < 2) return;
+        auto f = motion::FitClosedForm(turn->before, turn->after);
+        if (!f.ok() || (motion::Apply(f.value->motion, c) - c_after).norm() > tolerance) return;
+        const Motion2 mo = f.value->motion;
+        Seen& s = it->second;
+        s.before = turn->before;
+        s.after = turn->after;
+        s.motion = mo;
+        s.covariance = f.value->covariance;
+        outline_turn_unknown.erase(id);
+        outline_sigma.erase(id);
+        mark_notes.push_back(id + Fmt(" turned %.1f degrees about its outline's centre, by %.0f of "
+                                      "its marks",
+                                      turn->theta * 180 / M_PI, turn->marks));
+      };
       if (target_unmarked) by_outline(target);
       // (A carrier the camera tracked with too few marks is in `seen`
       // without a motion: its outline is all there is.)
@@ -759,6 +810,7 @@ struct Exploration::Impl {
           seen[parent].motion = Motion2{};
         } else {
           by_outline(parent);
+          turn_by_marks(parent);
           // Only its child moved it, by friction: an outline that went
           // farther (the child uncovered more of it, and the fit slid with
           // what came into view) is not the carrier's motion.

@@ -614,6 +614,15 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
       std::vector<const PushObservation*> stops;
       const PushObservation* doubt = nullptr;
       const PushObservation* turned_away = nullptr;  // slowed, but as a free body turns
+      // How far from where the scan saw it the pushes took it: a bounded body
+      // stays within `bound_range_m`.
+      double farthest = 0;
+      {
+        const auto from = CentroidOffsets(c.motions, shape.centroid);
+        for (const auto& d : from) farthest = std::max(farthest, (d - from.front()).norm());
+      }
+      const bool carrier_guessed = std::any_of(
+          u.begin(), u.end(), [](const PushObservation* p) { return p->carrier_turn_assumed; });
       for (std::size_t i = 0; i < u.size(); ++i) {
         const PushObservation* p = u[i];
         const double ratio =
@@ -623,9 +632,15 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         // stopped met a bound, and needs no push through the centroid to say so.
         // Nor can it turn fast about its own centroid (see
         // ClassifyOptions::held_turn_radius_ratio).
+        // (Unless it then slid farther than any bound allows: the finger lost
+        // it as it turned away; random-44 at 3x, a free child that stalled at
+        // 3% of the finger's speed and then slid 45 mm back.)
+        const bool lost_by_finger =
+            !p->through_centroid && !p->blocked && farthest > o.bound_range_m && !carrier_guessed;
         const bool stalled =
-            (!p->through_centroid && !p->outline_tracked && p->end_speed_ratio < o.stall_ratio) ||
-            TurnedWhileHeld(*p, shape, o) || WentAside(*p, o);
+            !lost_by_finger &&
+            ((!p->through_centroid && !p->outline_tracked && p->end_speed_ratio < o.stall_ratio) ||
+             TurnedWhileHeld(*p, shape, o) || WentAside(*p, o));
         // A doubt is settled by a push through the centroid along its line,
         // either way: the check goes back the other way (see below).
         const bool along_doubt = doubt && std::abs(p->direction.dot(doubt->direction)) > 0.7;

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <tuple>
 
+#include <Eigen/Geometry>
+
 namespace hv::track {
 namespace {
 
@@ -298,6 +300,87 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
     }
   }
   return r;
+}
+
+std::optional<KnownCentreTurn> TurnAboutKnownCentre(const CameraFrame& frame, const Body& body,
+                                                    const Eigen::Vector2d& centre_before,
+                                                    const Eigen::Vector2d& centre_after,
+                                                    const std::vector<Eigen::Vector2d>& taken_px,
+                                                    double tolerance_m, double max_turn_rad,
+                                                    const TrackOptions& o) {
+  // A mark this near the centre hardly moves as the body turns.
+  constexpr double kMinRadiusM = 0.004;
+  std::vector<Eigen::Vector2d> arm;  // each mark from the centre, before
+  double reach = 0;
+  for (const auto& m : body.marks) {
+    arm.push_back(m - centre_before);
+    reach = std::max(reach, arm.back().norm());
+  }
+  if (arm.empty()) return std::nullopt;
+  const double depth = frame.world_T_camera.translation().z() - body.top_height_m;
+  const Body around{body.id, body.top_height_m, {centre_after}};
+  const auto found = observe::DetectMarksIn(
+      frame, depth, RegionsAround(frame, {around}, {{centre_after}}, reach + tolerance_m), o.marks);
+  std::vector<Eigen::Vector2d> world;  // the detections not another body's, from the new centre
+  for (const auto& d : found) {
+    bool taken = false;
+    for (const auto& px : taken_px) taken = taken || (d.pixel - px).norm() < 1.5;
+    if (!taken)
+      world.push_back(observe::PixelOnPlane(frame, d.pixel, body.top_height_m).head<2>() -
+                      centre_after);
+  }
+  auto wrap = [](double a) { return std::remainder(a, 2 * M_PI); };
+  std::optional<KnownCentreTurn> best;
+  std::vector<double> tried;
+  for (std::size_t k = 0; k < arm.size(); ++k) {
+    const double r = arm[k].norm();
+    if (r < kMinRadiusM) continue;
+    for (const auto& w : world) {
+      if (std::abs(w.norm() - r) > tolerance_m) continue;
+      const double guess = wrap(std::atan2(w.y(), w.x()) - std::atan2(arm[k].y(), arm[k].x()));
+      if (std::abs(guess) > max_turn_rad) continue;
+      // Every mark to its nearest free detection at this turn, then the turn
+      // that fits those pairs best (about the known centre).
+      const Eigen::Rotation2Dd turn(guess);
+      std::vector<bool> used(world.size(), false);
+      double cross = 0, dot = 0;
+      std::vector<std::pair<std::size_t, std::size_t>> pairs;
+      for (std::size_t j = 0; j < arm.size(); ++j) {
+        if (arm[j].norm() < kMinRadiusM) continue;
+        const Eigen::Vector2d q = turn * arm[j];
+        std::size_t at = world.size();
+        double nearest = tolerance_m;
+        for (std::size_t c = 0; c < world.size(); ++c)
+          if (!used[c] && (world[c] - q).norm() <= nearest) nearest = (world[c] - q).norm(), at = c;
+        if (at == world.size()) continue;
+        used[at] = true;
+        pairs.emplace_back(j, at);
+        cross += arm[j].x() * world[at].y() - arm[j].y() * world[at].x();
+        dot += arm[j].dot(world[at]);
+      }
+      const double theta = std::atan2(cross, dot);
+      const Eigen::Rotation2Dd fitted(theta);
+      double sq = 0;
+      for (const auto& [j, c] : pairs) sq += (world[c] - fitted * arm[j]).squaredNorm();
+      KnownCentreTurn t;
+      t.theta = theta;
+      t.marks = static_cast<int>(pairs.size());
+      t.rms_m = std::sqrt(sq / pairs.size());
+      for (const auto& [j, c] : pairs) {
+        t.before.push_back(body.marks[j]);
+        t.after.push_back(world[c] + centre_after);
+      }
+      // The same turn found again from another mark is not a rival.
+      bool again = false;
+      for (double a : tried) again = again || std::abs(wrap(a - theta)) < tolerance_m / r;
+      tried.push_back(theta);
+      if (again) continue;
+      if (!best || t.marks > best->marks ||
+          (t.marks == best->marks && std::abs(t.theta) < std::abs(best->theta)))
+        best = t;
+    }
+  }
+  return best;
 }
 
 std::optional<double> MarkNoiseFromStillFrames(const CameraFrame& a, const CameraFrame& b,

@@ -59,6 +59,25 @@ struct TrackResult {
 TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector<Body>& bodies,
                        const TrackOptions& options = {});
 
+/// The turn of a body whose move is known but not its turn (a round outline
+/// in range images shows where its centre went, not how far it turned),
+/// from whichever of its marks `frame` shows: each lies on a circle about the
+/// centre's new place, at its angle turned. The angle most marks agree on,
+/// within `tolerance_m` of their place, wins, and among as many the smallest.
+struct KnownCentreTurn {
+  double theta = 0.0;
+  int marks = 0;                  ///< marks that agree with it
+  double rms_m = 0.0;             ///< their distance from where the turn puts them
+  motion::Points2 before, after;  ///< the marks that agree: as known, and as seen (world)
+};
+/// `taken_px`: pixels of other bodies' marks in the frame, not this body's.
+std::optional<KnownCentreTurn> TurnAboutKnownCentre(const CameraFrame& frame, const Body& body,
+                                                    const Eigen::Vector2d& centre_before,
+                                                    const Eigen::Vector2d& centre_after,
+                                                    const std::vector<Eigen::Vector2d>& taken_px,
+                                                    double tolerance_m, double max_turn_rad,
+                                                    const TrackOptions& options = {});
+
 /// Noise of one mark position component, from two frames of a still scene:
 /// sqrt(mean squared displacement / 4) over the marks matched in both, less
 /// those farther than a few sigma from where they were (a wrong match, a body

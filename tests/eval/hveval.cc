@@ -112,13 +112,19 @@ void RunExplore(hv::scene::Scene s, double noise, hv::jobs::Estimator est, Explo
     return;
   }
   if (g_verbose) {
-    for (const auto& p : out.value->pushes)
+    for (const auto& p : out.value->pushes) {
+      std::vector<double> fs;
+      for (const auto& sm : p.record.path)
+        if (sm.force_n > 0) fs.push_back(sm.force_n);
+      std::sort(fs.begin(), fs.end());
+      const double med = fs.empty() ? 0.0 : fs[fs.size() / 2];
       std::printf(
           "    push %s from (%.3f, %.3f, %.3f) along (%.2f, %.2f) arm %.1f mm blocked=%d "
-          "travel %.1f mm: %s\n",
+          "travel %.1f mm peak %.2f N median %.2f N: %s\n",
           p.object.c_str(), p.plan.start.x(), p.plan.start.y(), p.plan.start.z(),
           p.plan.direction.x(), p.plan.direction.y(), 1e3 * p.plan.moment_arm_m, p.record.blocked,
-          1e3 * p.record.travel_after_contact_m, p.outcome.c_str());
+          1e3 * p.record.travel_after_contact_m, p.record.peak_force_n, med, p.outcome.c_str());
+    }
     const auto truth = rig.TruthForEvaluation();
     for (std::size_t i = 0; i < s.objects.size(); ++i) {
       const auto& so = truth.solids[i];

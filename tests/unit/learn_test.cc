@@ -566,6 +566,35 @@ TEST(ClassifyTest, APushWithAMomentThatAllButStoppedMetABound) {
       std::string::npos);
 }
 
+TEST(ClassifyTest, AStallThatASlideBeyondAnyBoundsRangeFollowedWasTheFingerLosingIt) {
+  // random-44 at 3x: a free child stalled at 3% of the finger's speed under
+  // a push with a moment (the finger slid off it as it turned away), then
+  // slid 45 mm back through its centroid. No bound allows that.
+  std::mt19937_64 rng(23);
+  const model::Motion2 turn = AboutPoint(0.3, {0.12, 0.06}, {0.01, 0});
+  PushObservation held = Observe(turn, {1, 0}, &rng);
+  held.end_speed_ratio = 0.03;
+  const Eigen::Vector2d after_stall = motion::Apply(turn, Eigen::Vector2d(0.1, 0.05));
+  auto back = [&](double slide) {
+    model::Motion2 m;
+    m.t = {-slide, 0};
+    PushObservation p = Observe(m, {-1, 0}, &rng, after_stall);
+    p.through_centroid = true;
+    p.finger_travel_m = 0.05;
+    return ClassifyByModelSelection({held, p}, Box(after_stall - Eigen::Vector2d(slide, 0)),
+                                    Options());
+  };
+  const auto far = back(0.045);
+  EXPECT_TRUE(far.settled);
+  EXPECT_EQ(far.constraint.type, ConstraintType::kFree);
+  EXPECT_GT(far.constraint.confidence, 0.9);
+  // Back by less than a bound's range (25 mm), the stall still stands.
+  EXPECT_EQ(back(0.012).constraint.type, ConstraintType::kBounded);
+  // So it does when the force limit stopped the first push.
+  held.blocked = true;
+  EXPECT_EQ(back(0.045).constraint.type, ConstraintType::kBounded);
+}
+
 TEST(ClassifyTest, APushThroughTheCentroidThatTheChildDidNotKeepUpWithIsABound) {
   // random-23: the child met its bound and the finger pushed child and rail
   // carrier on together. The end speed, taken in the world because the

@@ -301,6 +301,50 @@ TEST(MarkTrackTest, ABodyLostUntilThePushEndedIsFoundAgainWhereItStopped) {
   EXPECT_LT(narrow_found, 2);
 }
 
+// A round body's outline gives where its centre went but not its turn; its
+// marks in the frame after the push give the turn about that centre, even
+// where the centre is known only to a fraction of a millimetre.
+TEST(MarkTrackTest, ATurnAboutAKnownCentreIsFoundFromTheMarksInView) {
+  const scene::Scene s = Blocks(5, 1);
+  const world::Snapshot start = world::SnapshotAtRest(s);
+  devices::EmulatedCamera camera([&] { return start; }, s.devices.camera, s.Seed());
+  const world::Solid& block = start.solids[0];
+  const Body body = BodyOf(block);
+  const Eigen::Vector3d c = block.world_T_body.translation();
+  auto turned = [&](double theta, const Eigen::Vector2d& shift) {
+    world::Snapshot w = start;
+    w.solids[0].world_T_body = Eigen::Translation3d(c + Eigen::Vector3d(shift.x(), shift.y(), 0)) *
+                               Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()) *
+                               Eigen::Translation3d(-c) * block.world_T_body;
+    return camera.Render(w, std::nullopt, 1.0);
+  };
+  const Eigen::Vector2d shift(0.02, 0.01);
+  const Eigen::Vector2d outline_error(0.0003, -0.0002);
+  const CameraFrame after = turned(0.3, shift);
+  const auto t = TurnAboutKnownCentre(after, body, c.head<2>(), c.head<2>() + shift + outline_error,
+                                      {}, 0.001, M_PI / 3);
+  ASSERT_TRUE(t);
+  EXPECT_EQ(t->marks, static_cast<int>(body.marks.size()));
+  EXPECT_NEAR(t->theta, 0.3, 0.02);  // about a centre 0.36 mm off, marks 20 mm or more out
+  // The marks themselves, fitted rigidly, give the turn to the marks' noise.
+  auto f = motion::FitClosedForm(t->before, t->after);
+  ASSERT_TRUE(f.ok());
+  EXPECT_NEAR(f.value->motion.theta, 0.3, 0.002);
+  EXPECT_LT((motion::Apply(f.value->motion, c.head<2>()) - (c.head<2>() + shift)).norm(),
+            kMarkTolM);
+  // Marks another body holds are not its own.
+  std::vector<Eigen::Vector2d> taken;
+  for (const auto& p : t->after) taken.push_back(after.Project({p.x(), p.y(), body.top_height_m}));
+  const auto none =
+      TurnAboutKnownCentre(after, body, c.head<2>(), c.head<2>() + shift, taken, 0.001, M_PI / 3);
+  EXPECT_TRUE(!none || none->marks == 0);
+  // A turn beyond the largest looked for is not taken for a smaller one that
+  // all its marks agree with.
+  const auto far = TurnAboutKnownCentre(turned(1.4, shift), body, c.head<2>(), c.head<2>() + shift,
+                                        {}, 0.001, M_PI / 3);
+  EXPECT_TRUE(!far || far->marks < static_cast<int>(body.marks.size()));
+}
+
 // The mark noise is measured on two frames of a still scene before the first
 // push. A body that moved between them (or a mark matched to a neighbour's)
 // is not noise: it must not inflate the estimate that every threshold uses.
