@@ -958,6 +958,16 @@ struct Exploration::Impl {
       if (cs.motion) ev.motion = *cs.motion;
       learn::PushObservation obs;
       obs.blocked = pushed.value->blocked;
+      {
+        std::vector<double> contact;
+        for (const auto& sm : pushed.value->path)
+          if (sm.force_n > 0) contact.push_back(sm.force_n);
+        if (!contact.empty()) {
+          std::nth_element(contact.begin(), contact.begin() + contact.size() / 2, contact.end());
+          obs.median_force_n = contact[contact.size() / 2];
+          obs.peak_force_n = pushed.value->peak_force_n;
+        }
+      }
       obs.through_centroid = intent.kind == learn::PushIntent::Kind::kThroughCentroid;
       obs.moment_arm_m = plan.value->moment_arm_m;
       obs.finger_travel_m = pushed.value->travel_after_contact_m;
@@ -1000,7 +1010,9 @@ struct Exploration::Impl {
                               as.verdict.next == learn::NextPush::kBoundedSide;
       const bool went_aside =
           obs.end_heading_rad && *obs.end_heading_rad > o.classify.free_heading_max_rad;
-      if ((obs.end_speed_ratio < o.classify.doubtful_ratio || obs.blocked || went_aside) &&
+      // (A force that rose short of the force limit may be a neighbour's too.)
+      if ((obs.end_speed_ratio < o.classify.doubtful_ratio || obs.blocked || went_aside ||
+           learn::PressedAgainstABound(obs, o.classify)) &&
           cs.motion) {
         const model::Node* n = m.FindNode(id);
         const Polygon2 moved = learn::MovePolygon(n->footprint, *cs.motion);
@@ -1058,6 +1070,7 @@ struct Exploration::Impl {
         if (n) {
           const Eigen::Vector2d c = n->centroid.head<2>();
           obs.carrier_moved_m = (motion::Apply(*par_motion, c) - c).norm();
+          obs.carrier_along_m = (motion::Apply(*par_motion, c) - c).dot(ev.direction);
         }
       }
       obs.extra_sigma_m = std::hypot(outline_sigma.count(id) ? outline_sigma[id] : 0.0,

@@ -621,6 +621,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         const auto from = CentroidOffsets(c.motions, shape.centroid);
         for (const auto& d : from) farthest = std::max(farthest, (d - from.front()).norm());
       }
+      std::optional<std::string> took_carrier_reason, pressed_reason;
       const bool carrier_guessed = std::any_of(
           u.begin(), u.end(), [](const PushObservation* p) { return p->carrier_turn_assumed; });
       for (std::size_t i = 0; i < u.size(); ++i) {
@@ -644,7 +645,30 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         // A doubt is settled by a push through the centroid along its line,
         // either way: the check goes back the other way (see below).
         const bool along_doubt = doubt && std::abs(p->direction.dot(doubt->direction)) > 0.7;
-        if (p->blocked || (p->through_centroid && ratio < o.doubtful_ratio) || stalled) {
+        // Slid on its carrier, then took the carrier along: a bound.
+        const bool took_carrier = p->through_centroid && !p->blocked && p->finger_travel_m > 0.01 &&
+                                  p->carrier_along_m >= o.took_carrier_share * p->finger_travel_m &&
+                                  kept_up(i) < o.took_carrier_child_share;
+        if (took_carrier && !took_carrier_reason) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf,
+                        "pushed through its centroid, it slid %.0f%% of the finger's travel on its "
+                        "carrier and then took the carrier %.1f mm along: held at a bound",
+                        100 * std::max(0.0, kept_up(i)), 1e3 * p->carrier_along_m);
+          took_carrier_reason = buf;
+        }
+        // Pressed hard without the force limit: held, and the finger slid off.
+        const bool pressed = PressedAgainstABound(*p, o);
+        if (pressed && !pressed_reason) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf,
+                        "pushed through its centroid, the force rose to %.1f N, %.0f times the "
+                        "%.2f N that slid it, short of the force limit: pressed against a bound",
+                        p->peak_force_n, p->peak_force_n / p->median_force_n, p->median_force_n);
+          pressed_reason = buf;
+        }
+        if (p->blocked || (p->through_centroid && ratio < o.doubtful_ratio) || stalled ||
+            took_carrier || pressed) {
           stops.push_back(p);
           if (along_doubt) doubt = nullptr;
         } else if (!p->through_centroid && p->end_speed_ratio < o.doubtful_ratio) {
@@ -725,6 +749,8 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
       for (const auto* s : stops)
         for (const auto* p : u) opposite = opposite || s->direction.dot(p->direction) < -0.5;
       k.reason = "bounded: limits are the offsets seen so far";
+      if (took_carrier_reason) *k.reason += "; " + *took_carrier_reason;
+      if (pressed_reason) *k.reason += "; " + *pressed_reason;
       const auto aside = std::find_if(stops.begin(), stops.end(), [&](const PushObservation* p) {
         return WentAsideOnly(*p, o);
       });
@@ -850,6 +876,14 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (!(free_heading_max_rad > 0 && free_heading_max_rad <= M_PI))
     return bad("free_heading_max_rad must be in (0, pi]");
   if (!(dragged_carrier_m >= 0)) return bad("dragged_carrier_m must be >= 0");
+  if (!(held_force_ratio > 1 && std::isfinite(held_force_ratio)))
+    return bad("held_force_ratio must be finite and > 1");
+  if (!(held_force_min_n >= 0 && std::isfinite(held_force_min_n)))
+    return bad("held_force_min_n must be finite and >= 0");
+  if (!(took_carrier_share > 0 && took_carrier_share <= 1))
+    return bad("took_carrier_share must be in (0, 1]");
+  if (!(took_carrier_child_share >= 0 && took_carrier_child_share <= 1))
+    return bad("took_carrier_child_share must be in [0, 1]");
   if (!(max_rigid_misfit > 1)) return bad("max_rigid_misfit must be > 1");
   if (!(non_rigid_confidence >= 0 && non_rigid_confidence <= 1))
     return bad("non_rigid_confidence must be in [0, 1]");

@@ -18,6 +18,7 @@
 // still pushed, is `bounded`, whose limits need a push towards each side; a round object that never
 // moved may be an axis the finger could not turn, so its `fixed` is never confident.
 
+#include <algorithm>
 #include <array>
 #include <optional>
 #include <string>
@@ -91,6 +92,13 @@ struct PushObservation {
   /// the floor): a child pushed through its centroid drags its carrier along
   /// by friction, so a stop relative to a carrier that went too is weaker.
   double carrier_moved_m = 0.0;
+  /// The finger's largest contact force over the push, and its median over
+  /// the contact (0: not known).
+  double peak_force_n = 0.0;
+  double median_force_n = 0.0;
+  /// How far its carrier went along the push at the child's centroid (world;
+  /// 0 on the floor, or where the carrier's motion was not seen).
+  double carrier_along_m = 0.0;
   /// How far the point it turned about wandered between the frames of the
   /// push (measured in the world, for objects on the floor); nullopt when
   /// not measured.
@@ -239,6 +247,25 @@ struct ClassifyOptions {
   /// times at 1x noise, 18 of 20 at 3x.
   double dragged_carrier_m = 0.003;
   double dragged_stop_confidence = 0.85;
+  /// A child pushed through its centroid whose carrier went along by this
+  /// share of the finger's travel or more, while the child slid on it by
+  /// less than `took_carrier_child_share`, slid to a bound and took its
+  /// carrier on (a free child either slides on its carrier, which friction
+  /// barely moves, or sticks to it from the start). Measured over 120
+  /// random scenes at 1x and 3x: such pushes on free children took their
+  /// carriers 0.22 of the finger's travel at most, and slid on them 0.51 or
+  /// more; bounded ones that were called free took theirs 0.26 to 0.65.
+  double took_carrier_share = 0.3;
+  double took_carrier_child_share = 0.5;
+  /// A push through the centroid whose force rose, short of the force limit,
+  /// to `held_force_ratio` times its median over the contact and to at least
+  /// `held_force_min_n`, where no neighbour stood in the way, pressed it
+  /// against a bound (the finger then slid off as it turned). Measured over
+  /// 120 random scenes at 1x and 3x: such pushes on free and rail bodies
+  /// rose to 3.8 times the median at most where no neighbour stopped them;
+  /// bounded ones that were called free, 13 and 21 times.
+  double held_force_ratio = 8.0;
+  double held_force_min_n = 3.0;
   /// A stop seen only in pushes through the centroid that had to pass more
   /// than `off_centre_arm_ratio` friction radii beside it is a bound no surer
   /// than this: at an arm a a free body turns and keeps at most
@@ -273,6 +300,14 @@ struct ClassifyOptions {
   double non_rigid_confidence = 0.85;
   bool IsValid(std::string* why) const;
 };
+
+/// A push through the centroid that pressed the body against a bound: its
+/// force rose as ClassifyOptions::held_force_ratio says, short of the force
+/// limit, with no neighbour in the way.
+inline bool PressedAgainstABound(const PushObservation& p, const ClassifyOptions& o) {
+  return p.through_centroid && !p.blocked && !p.stopped_by_neighbour && p.median_force_n > 0 &&
+         p.peak_force_n >= std::max(o.held_force_min_n, o.held_force_ratio * p.median_force_n);
+}
 
 /// What the arc needs next. kNone: nothing (settled), or, unsettled, no push
 /// would tell more (the arc stays unknown with its reason).

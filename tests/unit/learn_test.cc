@@ -595,6 +595,62 @@ TEST(ClassifyTest, AStallThatASlideBeyondAnyBoundsRangeFollowedWasTheFingerLosin
   EXPECT_EQ(back(0.045).constraint.type, ConstraintType::kBounded);
 }
 
+TEST(ClassifyTest, AChildThatSlidOnItsCarrierAndThenTookItAlongMetABound) {
+  // random-42 at 3x: pushed through its centroid over 50 mm, a bounded child
+  // slid 22 mm on its rail carrier, then took the carrier 22 mm along. A free
+  // child slides on its carrier, which friction barely moves (0.22 of the
+  // finger's travel at most over 120 random scenes), or sticks to it.
+  std::mt19937_64 rng(29);
+  auto push = [&](double slide, double carrier_along) {
+    // (It turned a little on the way, as pushed bodies do: not a rail.)
+    PushObservation p = Observe(AboutPoint(0.1, {0.1, 0.05}, {slide, 0}), {1, 0}, &rng);
+    p.through_centroid = true;
+    p.finger_travel_m = 0.05;
+    p.end_speed_ratio = 0.86;
+    p.carrier_along_m = carrier_along;
+    p.carrier_moved_m = std::abs(carrier_along);
+    return ClassifyByModelSelection({p}, Box(Eigen::Vector2d(0.1 + slide, 0.05)), Options());
+  };
+  const auto took = push(0.022, 0.022);
+  ExpectBoundedWithTheOtherSideNext(took);
+  ASSERT_TRUE(took.constraint.reason);
+  EXPECT_NE(took.constraint.reason->find("took the carrier 22.0 mm along"), std::string::npos)
+      << *took.constraint.reason;
+  EXPECT_LE(took.constraint.confidence, Options().dragged_stop_confidence);
+  // A carrier that friction moved a little: free.
+  EXPECT_EQ(push(0.04, 0.008).constraint.type, ConstraintType::kFree);
+  // A child that slid most of the finger's way on it: free, whatever the carrier did.
+  EXPECT_EQ(push(0.03, 0.016).constraint.type, ConstraintType::kFree);
+}
+
+TEST(ClassifyTest, APushThroughTheCentroidThatPressedHardShortOfTheForceLimitMetABound) {
+  // random-2 at 3x: a bounded box checked back through its centroid slid
+  // 20 mm to its bound; the force rose to 12.9 N, 21 times the 0.62 N that
+  // slid it, and the finger slid off it as it turned. It kept half the
+  // finger's speed to the end and had slid farther than a bound's range.
+  std::mt19937_64 rng(31);
+  auto push = [&](double peak, bool neighbour) {
+    PushObservation p = Observe(AboutPoint(0.3, {0.1, 0.05}, {0.03, 0}), {1, 0}, &rng);
+    p.through_centroid = true;
+    p.finger_travel_m = 0.05;
+    p.end_speed_ratio = 0.49;
+    p.median_force_n = 0.62;
+    p.peak_force_n = peak;
+    p.stopped_by_neighbour = neighbour;
+    return ClassifyByModelSelection({p}, Box(Eigen::Vector2d(0.13, 0.05)), Options());
+  };
+  const auto pressed = push(12.9, false);
+  ExpectBoundedWithTheOtherSideNext(pressed);
+  ASSERT_TRUE(pressed.constraint.reason);
+  EXPECT_NE(pressed.constraint.reason->find("the force rose to 12.9 N, 21 times"),
+            std::string::npos)
+      << *pressed.constraint.reason;
+  // A rise a free body's push also shows (3.8 times at most): free.
+  EXPECT_EQ(push(2.3, false).constraint.type, ConstraintType::kFree);
+  // Pressed against a neighbour: no bound of its own.
+  EXPECT_EQ(push(12.9, true).constraint.type, ConstraintType::kFree);
+}
+
 TEST(ClassifyTest, APushThroughTheCentroidThatTheChildDidNotKeepUpWithIsABound) {
   // random-23: the child met its bound and the finger pushed child and rail
   // carrier on together. The end speed, taken in the world because the
@@ -801,6 +857,8 @@ TEST(ClassifyTest, AProbabilityOptionOutsideZeroToOneIsRefusedByName) {
       {&ClassifyOptions::check_slide_bounded, "check_slide_bounded"},
       {&ClassifyOptions::held_both_ways_confidence, "held_both_ways_confidence"},
       {&ClassifyOptions::still_once_confidence, "still_once_confidence"},
+      {&ClassifyOptions::took_carrier_share, "took_carrier_share"},
+      {&ClassifyOptions::took_carrier_child_share, "took_carrier_child_share"},
   };
   for (const auto& [field, name] : probabilities) {
     for (const double bad : {-0.1, 1.5, std::nan("")}) {
@@ -810,10 +868,23 @@ TEST(ClassifyTest, AProbabilityOptionOutsideZeroToOneIsRefusedByName) {
       EXPECT_NE(why.find(name), std::string::npos) << why;
     }
   }
+  const std::pair<double ClassifyOptions::*, const char*> others[] = {
+      {&ClassifyOptions::still_once_min_arm_m, "still_once_min_arm_m"},  // >= 0
+      {&ClassifyOptions::held_force_min_n, "held_force_min_n"},          // >= 0
+      {&ClassifyOptions::held_force_ratio, "held_force_ratio"},          // > 1
+  };
+  for (const auto& [field, name] : others) {
+    for (const double bad : {-0.001, std::nan("")}) {
+      ClassifyOptions o;
+      o.*field = bad;
+      EXPECT_FALSE(o.IsValid(&why)) << name << " = " << bad;
+      EXPECT_NE(why.find(name), std::string::npos) << why;
+    }
+  }
   ClassifyOptions o;
-  o.still_once_min_arm_m = -0.001;
+  o.held_force_ratio = 1;
   EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("still_once_min_arm_m"), std::string::npos) << why;
+  EXPECT_NE(why.find("held_force_ratio"), std::string::npos) << why;
 }
 
 TEST(ClassifyTest, AFreeSlideThatANeighbourStoppedLeavesABoundBeyondItPossible) {
