@@ -1071,6 +1071,9 @@ struct Exploration::Impl {
           const Eigen::Vector2d c = n->centroid.head<2>();
           obs.carrier_moved_m = (motion::Apply(*par_motion, c) - c).norm();
           obs.carrier_along_m = (motion::Apply(*par_motion, c) - c).dot(ev.direction);
+          if (cs.motion)
+            obs.slid_on_carrier_m =
+                (motion::Apply(*cs.motion, c) - c).dot(ev.direction) - obs.carrier_along_m;
         }
       }
       obs.extra_sigma_m = std::hypot(outline_sigma.count(id) ? outline_sigma[id] : 0.0,

@@ -646,15 +646,17 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         // either way: the check goes back the other way (see below).
         const bool along_doubt = doubt && std::abs(p->direction.dot(doubt->direction)) > 0.7;
         // Slid on its carrier, then took the carrier along: a bound.
-        const bool took_carrier = p->through_centroid && !p->blocked && p->finger_travel_m > 0.01 &&
-                                  p->carrier_along_m >= o.took_carrier_share * p->finger_travel_m &&
-                                  kept_up(i) < o.took_carrier_child_share;
+        const bool took_carrier =
+            p->through_centroid && !p->blocked && p->finger_travel_m > 0.01 &&
+            p->carrier_along_m >= o.took_carrier_share * p->finger_travel_m &&
+            p->slid_on_carrier_m < o.took_carrier_child_share * p->finger_travel_m;
         if (took_carrier && !took_carrier_reason) {
           char buf[200];
           std::snprintf(buf, sizeof buf,
                         "pushed through its centroid, it slid %.0f%% of the finger's travel on its "
                         "carrier and then took the carrier %.1f mm along: held at a bound",
-                        100 * std::max(0.0, kept_up(i)), 1e3 * p->carrier_along_m);
+                        100 * std::max(0.0, p->slid_on_carrier_m / p->finger_travel_m),
+                        1e3 * p->carrier_along_m);
           took_carrier_reason = buf;
         }
         // Pressed hard without the force limit: held, and the finger slid off.

@@ -99,6 +99,9 @@ struct PushObservation {
   /// How far its carrier went along the push at the child's centroid (world;
   /// 0 on the floor, or where the carrier's motion was not seen).
   double carrier_along_m = 0.0;
+  /// How far the child's centroid went along the push, less how far its
+  /// carrier went there (world): its slide on the carrier (0 on the floor).
+  double slid_on_carrier_m = 0.0;
   /// How far the point it turned about wandered between the frames of the
   /// push (measured in the world, for objects on the floor); nullopt when
   /// not measured.

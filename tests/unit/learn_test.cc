@@ -609,6 +609,7 @@ TEST(ClassifyTest, AChildThatSlidOnItsCarrierAndThenTookItAlongMetABound) {
     p.end_speed_ratio = 0.86;
     p.carrier_along_m = carrier_along;
     p.carrier_moved_m = std::abs(carrier_along);
+    p.slid_on_carrier_m = slide;
     return ClassifyByModelSelection({p}, Box(Eigen::Vector2d(0.1 + slide, 0.05)), Options());
   };
   const auto took = push(0.022, 0.022);
