@@ -773,11 +773,10 @@ struct Exploration::Impl {
         const CameraFrame& last = frames.back();
         for (const auto& bt : log.tracks.bodies) {
           if (bt.id == id) continue;
-          const auto other = std::find_if(bodies.begin(), bodies.end(),
-                                          [&](const track::Body& b) { return b.id == bt.id; });
-          if (other == bodies.end()) continue;
+          const auto top = top_of.find(bt.id);
+          if (top == top_of.end()) continue;
           for (const auto& p : bt.last)
-            if (p) taken.push_back(last.Project({p->x(), p->y(), other->top_height_m}));
+            if (p) taken.push_back(last.Project({p->x(), p->y(), top->second}));
         }
         const Eigen::Vector2d c = n->centroid.head<2>();
         const Eigen::Vector2d c_after = motion::Apply(*it->second.motion, c);
@@ -799,7 +798,7 @@ struct Exploration::Impl {
         outline_sigma.erase(id);
         mark_notes.push_back(id + Fmt(" turned %.1f degrees about its outline's centre, by %.0f of "
                                       "its marks",
-                                      turn->theta * 180 / M_PI, turn->marks));
+                                      mo.theta * 180 / M_PI, turn->marks));
       };
       if (target_unmarked) by_outline(target);
       // (A carrier the camera tracked with too few marks is in `seen`

@@ -702,9 +702,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         // the scan saw it, where a bounded object's stops lie within
         // `bound_range_m` (a slide back past its start shows nothing beyond
         // its first push's side).
-        const auto from = CentroidOffsets(c.motions, shape.centroid);
-        double slid = 0;
-        for (const auto& d : from) slid = std::max(slid, (d - from.front()).norm());
+        const double slid = farthest;
         // Bayes over the two: P(slid this far | bounded) is the share of
         // stops beyond it, P(... | free) is 1.
         const double beyond = o.bounded_prior * std::max(0.0, 1.0 - slid / o.bound_range_m);

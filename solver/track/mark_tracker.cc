@@ -359,13 +359,9 @@ std::optional<KnownCentreTurn> TurnAboutKnownCentre(const CameraFrame& frame, co
         dot += arm[j].dot(world[at]);
       }
       const double theta = std::atan2(cross, dot);
-      const Eigen::Rotation2Dd fitted(theta);
-      double sq = 0;
-      for (const auto& [j, c] : pairs) sq += (world[c] - fitted * arm[j]).squaredNorm();
       KnownCentreTurn t;
       t.theta = theta;
       t.marks = static_cast<int>(pairs.size());
-      t.rms_m = std::sqrt(sq / pairs.size());
       for (const auto& [j, c] : pairs) {
         t.before.push_back(body.marks[j]);
         t.after.push_back(world[c] + centre_after);

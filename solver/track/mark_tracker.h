@@ -67,7 +67,6 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
 struct KnownCentreTurn {
   double theta = 0.0;
   int marks = 0;                  ///< marks that agree with it
-  double rms_m = 0.0;             ///< their distance from where the turn puts them
   motion::Points2 before, after;  ///< the marks that agree: as known, and as seen (world)
 };
 /// `taken_px`: pixels of other bodies' marks in the frame, not this body's.
