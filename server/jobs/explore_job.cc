@@ -905,6 +905,21 @@ struct Exploration::Impl {
         // and the classifier neither trusts the child's relative turn nor
         // gives the verdict more than a guess's confidence.
         carrier_turn_assumed = outline_turn_unknown.count(par) && par_motion->t.norm() > 0.001;
+        // A carrier settled as a rail on the floor does not turn, and slides
+        // only along its rail: of its round outline's move only the part
+        // along the rail is kept (random-95 at 3x: an axis on a rail, whose
+        // centre the outline's error across the rail put 2.4 mm off).
+        const auto carrier = state.find(par);
+        const model::Arc* carrier_arc = m.SupportOf(par);
+        if (outline_turn_unknown.count(par) && carrier != state.end() &&
+            carrier->second.verdict.settled &&
+            carrier->second.verdict.constraint.type == ConstraintType::kRail && carrier_arc &&
+            carrier_arc->parent == model::kFloorId) {
+          const Eigen::Vector2d along = carrier->second.verdict.constraint.direction.normalized();
+          par_motion->theta = 0;
+          par_motion->t = along * along.dot(par_motion->t);
+          carrier_turn_assumed = false;
+        }
       }
       // A carrier known to turn on its axis, whose turn no one saw (a round
       // outline, or none): a child that turned about that axis turned with

@@ -243,6 +243,30 @@ TEST(ExploreTest, ABoundedChildThatStoppedWhileItsRailCarrierWentOnIsBounded) {
   ExpectArcRight(Explore(s), "obj1");
 }
 
+TEST(ExploreTest, ARailCarrierFollowedByItsOutlineNeitherTurnsNorSlidesAcrossItsRail) {
+  // random-95 at 3x noise: a pinned box on a rail cylinder it covers. The
+  // cylinder, settled as a rail, is followed by its round outline, whose
+  // turn is unknown: the box's pin was put 2.4 mm off, and the verdict capped
+  // at 0.5 as if the carrier might have turned. A rail does not turn, and of
+  // the outline's move only the part along the rail is kept: 2.2 mm off.
+  // (The rest is the outline's error along the rail, which no constraint
+  // removes: the box hides the cylinder from the top range image.)
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-95-axis-on-a-covered-rail-3x-noise.json");
+  const Explored e = Explore(s);
+  ExpectArcRight(e, "obj0");
+  const testing::ArcScore* axis = nullptr;
+  for (const auto& a : e.score.arcs)
+    if (a.truth_id == "obj1") axis = &a;
+  ASSERT_NE(axis, nullptr);
+  EXPECT_EQ(axis->found, ConstraintType::kAxis);
+  EXPECT_TRUE(axis->parent_right);
+  ASSERT_TRUE(axis->axis_center_error_m);
+  EXPECT_LT(*axis->axis_center_error_m, 0.0023);
+  EXPECT_GT(axis->confidence, 0.5);  // the carrier's turn is known: none
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+}
+
 TEST(ExploreTest, APinnedBoxWhoseScannedCentroidMissedItsPinIsAnAxis) {
   // random-117 at 3x noise: a wide cylinder covers most of the pinned box it
   // stands on, and the scan put the box's centroid 6 mm off its pin. Pushed,
