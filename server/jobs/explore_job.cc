@@ -247,6 +247,15 @@ constexpr double kMarksClearOfChildM = 0.010;
 // How much farther than its pushed child a carrier's outline may seem to
 // move (the two fits' errors) before it is not believed.
 constexpr double kCarrierOutrunsChildM = 0.003;
+// Marks of a body with three or fewer that miss their rigid fit by more than
+// this, or this share of how far they moved, were matched to the wrong
+// detections on the way; the frame after the push is searched for the pattern
+// again, each mark within the tolerance, as far from where the body was as
+// the finger went, plus its marks' reach and the margin.
+constexpr double kMisTrackedM = 0.0005;
+constexpr double kMisTrackedShare = 0.01;
+constexpr double kPatternTolM = 0.001;
+constexpr double kPatternMarginM = 0.01;
 // A mark given back to a neighbour lies on its carved top or this near its
 // outline (the carving's error at an edge).
 constexpr double kMarkOnTopM = 0.003;
@@ -715,6 +724,50 @@ struct Exploration::Impl {
         }
       }
       seen[bt.id] = s;
+    }
+    // Three marks or fewer that no longer keep their shape hopped onto each
+    // other's places on the way (random-93 at 3x: a round box fixed on a
+    // carrier that turned 78 degrees in 13 mm of the finger, 1.5 mm off its
+    // fit, which said 13 degrees): their pattern is searched for afresh in the
+    // frame after the push. Found nowhere, or two ways, the fit stands (one
+    // mark's detection may be a millimetre off: random-50's, whose fit was
+    // right).
+    for (const auto& b : bodies) {
+      const auto it = seen.find(b.id);
+      const model::Node* n = m.FindNode(b.id);
+      if (it == seen.end() || !it->second.motion || it->second.before.size() > 3 || !n) continue;
+      Seen& s = it->second;
+      double sq = 0, moved = 0;
+      for (std::size_t k = 0; k < s.before.size(); ++k) {
+        sq += (motion::Apply(*s.motion, s.before[k]) - s.after[k]).squaredNorm();
+        moved = std::max(moved, (s.after[k] - s.before[k]).norm());
+      }
+      const double rms = std::sqrt(sq / s.before.size());
+      if (rms <= std::max(kMisTrackedM, kMisTrackedShare * moved)) continue;
+      std::vector<Eigen::Vector2d> taken;
+      for (const auto& bt : log.tracks.bodies) {
+        const auto top = top_of.find(bt.id);
+        if (bt.id == b.id || top == top_of.end()) continue;
+        for (const auto& p : bt.last)
+          if (p) taken.push_back(frames.back().Project({p->x(), p->y(), top->second}));
+      }
+      const Eigen::Vector2d c = n->centroid.head<2>();
+      double reach = 0;
+      for (const auto& mk : b.marks) reach = std::max(reach, (mk - c).norm());
+      reach += pushed.value->travel_after_contact_m + kPatternMarginM;
+      const int need = std::min<int>(3, static_cast<int>(b.marks.size()));
+      const auto found =
+          track::FindPattern(frames.back(), b, c, reach, taken, kPatternTolM, need, o.track);
+      auto f = found ? fit(found->before, found->after) : Result<motion::MotionFit>::Fail("");
+      if (f.ok()) {
+        s.before = found->before;
+        s.after = found->after;
+        s.motion = f.value->motion;
+        s.covariance = f.value->covariance;
+        mark_notes.push_back(b.id + Fmt("'s marks missed their rigid fit by %.1f mm: found again "
+                                        "by %d of them in the frame after the push",
+                                        rms * 1e3, found->marks));
+      }
     }
     // Bodies without marks, by their outlines in the top range images.
     std::map<std::string, double> outline_sigma;

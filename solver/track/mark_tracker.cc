@@ -379,6 +379,99 @@ std::optional<KnownCentreTurn> TurnAboutKnownCentre(const CameraFrame& frame, co
   return best;
 }
 
+std::optional<PatternFit> FindPattern(const CameraFrame& frame, const Body& body,
+                                      const Eigen::Vector2d& near, double reach_m,
+                                      const std::vector<Eigen::Vector2d>& taken_px,
+                                      double tolerance_m, int min_marks, const TrackOptions& o) {
+  // Two marks closer than this give too short a lever for the turn.
+  constexpr double kMinPairM = 0.005;
+  // Another motion fits as well as the best when its marks miss by no more
+  // than this many times as much, or this little.
+  constexpr double kRivalRatio = 3.0;
+  constexpr double kRivalFloorM = 0.0001;
+  const std::size_t n = body.marks.size();
+  if (n < 2 || min_marks < 2) return std::nullopt;
+  const double depth = frame.world_T_camera.translation().z() - body.top_height_m;
+  const Body around{body.id, body.top_height_m, {near}};
+  const auto found = observe::DetectMarksIn(
+      frame, depth, RegionsAround(frame, {around}, {{near}}, reach_m), o.marks);
+  std::vector<Eigen::Vector2d> world;  // the detections not another body's
+  for (const auto& d : found) {
+    bool taken = false;
+    for (const auto& px : taken_px) taken = taken || (d.pixel - px).norm() < 1.5;
+    if (!taken) world.push_back(observe::PixelOnPlane(frame, d.pixel, body.top_height_m).head<2>());
+  }
+  // Every mark to its nearest free detection under `m`.
+  auto place = [&](const model::Motion2& m) {
+    PatternFit fit;
+    std::vector<bool> used(world.size(), false);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Vector2d q = motion::Apply(m, body.marks[k]);
+      std::size_t at = world.size();
+      double nearest = tolerance_m;
+      for (std::size_t c = 0; c < world.size(); ++c)
+        if (!used[c] && (world[c] - q).norm() <= nearest) nearest = (world[c] - q).norm(), at = c;
+      if (at == world.size()) continue;
+      used[at] = true;
+      fit.before.push_back(body.marks[k]);
+      fit.after.push_back(world[at]);
+    }
+    fit.marks = static_cast<int>(fit.before.size());
+    return fit;
+  };
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const auto& m : body.marks) centre += m / static_cast<double>(n);
+  double spread = 0;
+  for (const auto& m : body.marks) spread = std::max(spread, (m - centre).norm());
+  std::vector<PatternFit> fits;  // each motion once
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const double span = (body.marks[j] - body.marks[i]).norm();
+      if (span < kMinPairM) continue;
+      for (std::size_t a = 0; a < world.size(); ++a) {
+        for (std::size_t b = 0; b < world.size(); ++b) {
+          if (a == b || std::abs((world[b] - world[a]).norm() - span) > 2 * tolerance_m) continue;
+          auto two = motion::FitClosedForm({body.marks[i], body.marks[j]}, {world[a], world[b]});
+          if (!two.ok()) continue;
+          PatternFit fit = place(two.value->motion);
+          if (fit.marks < 2) continue;
+          auto all = motion::FitClosedForm(fit.before, fit.after);
+          if (!all.ok()) continue;
+          fit.motion = all.value->motion;
+          double sq = 0;
+          for (std::size_t k = 0; k < fit.before.size(); ++k)
+            sq += (motion::Apply(fit.motion, fit.before[k]) - fit.after[k]).squaredNorm();
+          fit.rms_m = std::sqrt(sq / fit.before.size());
+          // The same motion from another pair is kept once, as its best fit.
+          const auto again = std::find_if(fits.begin(), fits.end(), [&](const PatternFit& g) {
+            const double turn =
+                std::abs(std::remainder(fit.motion.theta - g.motion.theta, 2 * M_PI));
+            const double shift =
+                (motion::Apply(fit.motion, centre) - motion::Apply(g.motion, centre)).norm();
+            return turn * spread <= tolerance_m && shift <= tolerance_m;
+          });
+          if (again == fits.end())
+            fits.push_back(fit);
+          else if (fit.marks > again->marks ||
+                   (fit.marks == again->marks && fit.rms_m < again->rms_m))
+            *again = fit;
+        }
+      }
+    }
+  }
+  // Most marks, then the closest fit. Another with as many marks that fits
+  // nearly as closely leaves it in doubt (the true motion fits its marks
+  // within their noise, a chance one seldom does).
+  std::sort(fits.begin(), fits.end(), [](const PatternFit& x, const PatternFit& y) {
+    return x.marks != y.marks ? x.marks > y.marks : x.rms_m < y.rms_m;
+  });
+  if (fits.empty() || fits[0].marks < min_marks) return std::nullopt;
+  if (fits.size() > 1 && fits[1].marks == fits[0].marks &&
+      fits[1].rms_m <= std::max(kRivalRatio * fits[0].rms_m, kRivalFloorM))
+    return std::nullopt;
+  return fits[0];
+}
+
 std::optional<double> MarkNoiseFromStillFrames(const CameraFrame& a, const CameraFrame& b,
                                                const std::vector<Body>& bodies,
                                                const TrackOptions& o) {

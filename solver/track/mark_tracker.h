@@ -77,6 +77,27 @@ std::optional<KnownCentreTurn> TurnAboutKnownCentre(const CameraFrame& frame, co
                                                     double tolerance_m, double max_turn_rad,
                                                     const TrackOptions& options = {});
 
+/// A body's motion found afresh in one frame, for when its tracked marks no
+/// longer keep their shape (a fast turn hopped a mark onto its neighbour's
+/// place): every pair of its marks laid on every pair of detections as far
+/// apart proposes a motion, and the one that puts most marks on detections,
+/// each within `tolerance_m`, wins. Nothing where fewer than `min_marks`
+/// agree, or where another motion puts as many on detections nearly as
+/// closely (a pattern seen in part, or a square's corners, fit two ways).
+struct PatternFit {
+  model::Motion2 motion;          ///< from the body's marks (as known) to the frame
+  int marks = 0;                  ///< marks on detections
+  double rms_m = 0.0;             ///< how far they miss the motion
+  motion::Points2 before, after;  ///< those marks: as known, and as seen (world)
+};
+/// `near`, `reach_m`: where the body's marks can be now (world). `taken_px`:
+/// pixels of other bodies' marks in the frame.
+std::optional<PatternFit> FindPattern(const CameraFrame& frame, const Body& body,
+                                      const Eigen::Vector2d& near, double reach_m,
+                                      const std::vector<Eigen::Vector2d>& taken_px,
+                                      double tolerance_m, int min_marks,
+                                      const TrackOptions& options = {});
+
 /// Noise of one mark position component, from two frames of a still scene:
 /// sqrt(mean squared displacement / 4) over the marks matched in both, less
 /// those farther than a few sigma from where they were (a wrong match, a body

@@ -267,6 +267,20 @@ TEST(ExploreTest, ARailCarrierFollowedByItsOutlineNeitherTurnsNorSlidesAcrossIts
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
 }
 
+TEST(ExploreTest, AFixedChildWhoseMarksHoppedInAFastTurnIsFoundAfreshAndFixed) {
+  // random-93 at 3x noise: a round box fixed on a bounded carrier that,
+  // pinned at its bounds, turned 78 degrees in 13 mm of the finger. Two of the
+  // box's three marks hopped onto each other's places on the way; their fit
+  // (13 degrees, 1.5 mm off) made the box turn on its carrier: an axis at
+  // 0.79. Its pattern, found afresh in the frame after the push, turned with
+  // the carrier.
+  const scene::Scene s = scene::LoadSceneFile(
+      std::string(HV_TEST_DATA_DIR) + "/random-93-round-box-on-a-turning-carrier-3x-noise.json");
+  const Explored e = Explore(s);
+  for (const char* id : {"obj2", "obj3"}) ExpectArcRight(e, id);
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+}
+
 TEST(ExploreTest, APinnedBoxWhoseScannedCentroidMissedItsPinIsAnAxis) {
   // random-117 at 3x noise: a wide cylinder covers most of the pinned box it
   // stands on, and the scan put the box's centroid 6 mm off its pin. Pushed,

@@ -345,6 +345,41 @@ TEST(MarkTrackTest, ATurnAboutAKnownCentreIsFoundFromTheMarksInView) {
   EXPECT_TRUE(!far || far->marks < static_cast<int>(body.marks.size()));
 }
 
+// A body whose tracked marks no longer keep their shape (they hopped onto each
+// other's places in a fast turn) is found afresh in the frame after the push:
+// its whole pattern, however far it turned, where detections hold it.
+TEST(MarkTrackTest, APatternIsFoundAfreshHoweverFarItTurned) {
+  const scene::Scene s = Blocks(5, 1);
+  const world::Snapshot start = world::SnapshotAtRest(s);
+  devices::EmulatedCamera camera([&] { return start; }, s.devices.camera, s.Seed());
+  const world::Solid& block = start.solids[0];
+  const Body body = BodyOf(block);
+  ASSERT_GE(body.marks.size(), 3u);
+  const Eigen::Vector3d c = block.world_T_body.translation();
+  const Eigen::Vector2d shift(-0.03, 0.012);
+  const double theta = -1.37;  // random-93's carrier: 78 degrees
+  world::Snapshot w = start;
+  w.solids[0].world_T_body = Eigen::Translation3d(c + Eigen::Vector3d(shift.x(), shift.y(), 0)) *
+                             Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()) *
+                             Eigen::Translation3d(-c) * block.world_T_body;
+  const CameraFrame after = camera.Render(w, std::nullopt, 1.0);
+  const auto found = FindPattern(after, body, c.head<2>(), 0.1, {}, 0.001, 3);
+  ASSERT_TRUE(found);
+  EXPECT_EQ(found->marks, static_cast<int>(body.marks.size()));
+  EXPECT_NEAR(found->motion.theta, theta, 0.002);
+  EXPECT_LT((motion::Apply(found->motion, c.head<2>()) - (c.head<2>() + shift)).norm(), kMarkTolM);
+  EXPECT_LT(found->rms_m, kMarkTolM);
+  // Marks another body holds are not its own.
+  std::vector<Eigen::Vector2d> taken;
+  for (const auto& p : found->after)
+    taken.push_back(after.Project({p.x(), p.y(), body.top_height_m}));
+  EXPECT_FALSE(FindPattern(after, body, c.head<2>(), 0.1, taken, 0.001, 2));
+  // Out of reach, or fewer marks in view than asked for: nothing.
+  EXPECT_FALSE(FindPattern(after, body, c.head<2>() + Eigen::Vector2d(0.3, 0), 0.05, {}, 0.001, 2));
+  EXPECT_FALSE(FindPattern(after, body, c.head<2>(), 0.1, {}, 0.001,
+                           static_cast<int>(body.marks.size()) + 1));
+}
+
 // The mark noise is measured on two frames of a still scene before the first
 // push. A body that moved between them (or a mark matched to a neighbour's)
 // is not noise: it must not inflate the estimate that every threshold uses.
