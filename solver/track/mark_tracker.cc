@@ -138,6 +138,38 @@ std::vector<observe::PixelRect> RegionsAround(const CameraFrame& frame,
   return regions;
 }
 
+// The marks `frame` shows on `body`'s top within `reach` of `near`, in world
+// x, y, less those at another body's pixels (`taken_px`).
+std::vector<Eigen::Vector2d> FreeDetections(const CameraFrame& frame, const Body& body,
+                                            const Eigen::Vector2d& near, double reach,
+                                            const std::vector<Eigen::Vector2d>& taken_px,
+                                            const TrackOptions& o) {
+  const double depth = frame.world_T_camera.translation().z() - body.top_height_m;
+  const Body around{body.id, body.top_height_m, {near}};
+  const auto found = observe::DetectMarksIn(
+      frame, depth, RegionsAround(frame, {around}, {{near}}, reach), o.marks);
+  std::vector<Eigen::Vector2d> world;
+  for (const auto& d : found) {
+    bool taken = false;
+    for (const auto& px : taken_px) taken = taken || (d.pixel - px).norm() < 1.5;
+    if (!taken) world.push_back(observe::PixelOnPlane(frame, d.pixel, body.top_height_m).head<2>());
+  }
+  return world;
+}
+
+// The index of the detection nearest `q` within `tolerance` not yet `used`
+// (then marked used); none if there is none.
+std::optional<std::size_t> TakeNearest(const std::vector<Eigen::Vector2d>& world,
+                                       const Eigen::Vector2d& q, double tolerance,
+                                       std::vector<bool>* used) {
+  std::optional<std::size_t> at;
+  double nearest = tolerance;
+  for (std::size_t c = 0; c < world.size(); ++c)
+    if (!(*used)[c] && (world[c] - q).norm() <= nearest) nearest = (world[c] - q).norm(), at = c;
+  if (at) (*used)[*at] = true;
+  return at;
+}
+
 }  // namespace
 
 void BodyTrack::Pairs(motion::Points2* before, motion::Points2* after) const {
@@ -317,18 +349,10 @@ std::optional<KnownCentreTurn> TurnAboutKnownCentre(const CameraFrame& frame, co
     reach = std::max(reach, arm.back().norm());
   }
   if (arm.empty()) return std::nullopt;
-  const double depth = frame.world_T_camera.translation().z() - body.top_height_m;
-  const Body around{body.id, body.top_height_m, {centre_after}};
-  const auto found = observe::DetectMarksIn(
-      frame, depth, RegionsAround(frame, {around}, {{centre_after}}, reach + tolerance_m), o.marks);
-  std::vector<Eigen::Vector2d> world;  // the detections not another body's, from the new centre
-  for (const auto& d : found) {
-    bool taken = false;
-    for (const auto& px : taken_px) taken = taken || (d.pixel - px).norm() < 1.5;
-    if (!taken)
-      world.push_back(observe::PixelOnPlane(frame, d.pixel, body.top_height_m).head<2>() -
-                      centre_after);
-  }
+  // The detections not another body's, from the new centre.
+  std::vector<Eigen::Vector2d> world =
+      FreeDetections(frame, body, centre_after, reach + tolerance_m, taken_px, o);
+  for (auto& w : world) w -= centre_after;
   auto wrap = [](double a) { return std::remainder(a, 2 * M_PI); };
   std::optional<KnownCentreTurn> best;
   std::vector<double> tried;
@@ -347,16 +371,11 @@ std::optional<KnownCentreTurn> TurnAboutKnownCentre(const CameraFrame& frame, co
       std::vector<std::pair<std::size_t, std::size_t>> pairs;
       for (std::size_t j = 0; j < arm.size(); ++j) {
         if (arm[j].norm() < kMinRadiusM) continue;
-        const Eigen::Vector2d q = turn * arm[j];
-        std::size_t at = world.size();
-        double nearest = tolerance_m;
-        for (std::size_t c = 0; c < world.size(); ++c)
-          if (!used[c] && (world[c] - q).norm() <= nearest) nearest = (world[c] - q).norm(), at = c;
-        if (at == world.size()) continue;
-        used[at] = true;
-        pairs.emplace_back(j, at);
-        cross += arm[j].x() * world[at].y() - arm[j].y() * world[at].x();
-        dot += arm[j].dot(world[at]);
+        const auto at = TakeNearest(world, turn * arm[j], tolerance_m, &used);
+        if (!at) continue;
+        pairs.emplace_back(j, *at);
+        cross += arm[j].x() * world[*at].y() - arm[j].y() * world[*at].x();
+        dot += arm[j].dot(world[*at]);
       }
       const double theta = std::atan2(cross, dot);
       KnownCentreTurn t;
@@ -391,30 +410,17 @@ std::optional<PatternFit> FindPattern(const CameraFrame& frame, const Body& body
   constexpr double kRivalFloorM = 0.0001;
   const std::size_t n = body.marks.size();
   if (n < 2 || min_marks < 2) return std::nullopt;
-  const double depth = frame.world_T_camera.translation().z() - body.top_height_m;
-  const Body around{body.id, body.top_height_m, {near}};
-  const auto found = observe::DetectMarksIn(
-      frame, depth, RegionsAround(frame, {around}, {{near}}, reach_m), o.marks);
-  std::vector<Eigen::Vector2d> world;  // the detections not another body's
-  for (const auto& d : found) {
-    bool taken = false;
-    for (const auto& px : taken_px) taken = taken || (d.pixel - px).norm() < 1.5;
-    if (!taken) world.push_back(observe::PixelOnPlane(frame, d.pixel, body.top_height_m).head<2>());
-  }
+  const std::vector<Eigen::Vector2d> world =
+      FreeDetections(frame, body, near, reach_m, taken_px, o);
   // Every mark to its nearest free detection under `m`.
   auto place = [&](const model::Motion2& m) {
     PatternFit fit;
     std::vector<bool> used(world.size(), false);
     for (std::size_t k = 0; k < n; ++k) {
-      const Eigen::Vector2d q = motion::Apply(m, body.marks[k]);
-      std::size_t at = world.size();
-      double nearest = tolerance_m;
-      for (std::size_t c = 0; c < world.size(); ++c)
-        if (!used[c] && (world[c] - q).norm() <= nearest) nearest = (world[c] - q).norm(), at = c;
-      if (at == world.size()) continue;
-      used[at] = true;
+      const auto at = TakeNearest(world, motion::Apply(m, body.marks[k]), tolerance_m, &used);
+      if (!at) continue;
       fit.before.push_back(body.marks[k]);
-      fit.after.push_back(world[at]);
+      fit.after.push_back(world[*at]);
     }
     fit.marks = static_cast<int>(fit.before.size());
     return fit;
