@@ -187,7 +187,17 @@ std::optional<EndOfContact> MeasureEndOfContact(const devices::PushRecord& r,
   int b = -1;  // the last frame in contact
   for (std::size_t f = 0; f < frames.size(); ++f)
     if (frames[f].t_s <= t1) b = static_cast<int>(f);
+  // A frame the body or its carrier coasted through shows a prediction, not
+  // where it was (random-96 under occluded marks: a free box lost for the
+  // whole check push, its path held still by a prediction that had never
+  // seen it move, ended at 0% of the finger's speed and was bounded at 1.00).
+  auto coasted = [&](int f) {
+    return (f < static_cast<int>(body.coasted.size()) && body.coasted[f]) ||
+           (carrier && f < static_cast<int>(carrier->coasted.size()) && carrier->coasted[f]);
+  };
+  if (b < 0 || coasted(b)) return std::nullopt;
   for (int a = b - 1; a >= 0 && frames[a].t_s >= t0; --a) {
+    if (coasted(a)) return std::nullopt;
     const double finger = speed * (frames[b].t_s - frames[a].t_s);
     if (finger < window_m) continue;
     const Motion2 mb = relative(b), ma = relative(a);

@@ -219,6 +219,7 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
     r.bodies[b].first = seen[b];
     r.bodies[b].last = seen[b];
     r.bodies[b].path.push_back(model::Motion2{});
+    r.bodies[b].coasted.push_back(false);
     mark_at[b] = seen[b];
     mark_step[b].assign(seen[b].size(), Eigen::Vector2d::Zero());
   }
@@ -322,6 +323,7 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
         ++t.frames_coasted;
       }
       t.path.push_back(current[b]);
+      t.coasted.push_back(!fit.ok());
       t.last = seen[b];
       for (std::size_t i = 0; i < seen[b].size(); ++i) {
         if (!seen[b][i]) continue;

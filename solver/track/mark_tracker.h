@@ -34,7 +34,9 @@ struct BodyTrack {
   /// Per mark of the Body, in the first and the last frame (nullopt: not seen there).
   std::vector<std::optional<Eigen::Vector2d>> first, last;
   std::vector<model::Motion2> path;  ///< motion from the first frame, at every frame
-  int frames_coasted = 0;            ///< frames with fewer than two matched marks
+  /// Per frame: fewer than two marks matched, so `path` there is a prediction.
+  std::vector<bool> coasted;
+  int frames_coasted = 0;  ///< frames with fewer than two matched marks
   /// Correspondences seen in both the first and the last frame.
   void Pairs(motion::Points2* before, motion::Points2* after) const;
 };

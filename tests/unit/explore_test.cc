@@ -419,6 +419,20 @@ TEST(ExploreTest, UnderOccludedMarksALowBoxFlushAgainstATallerOneFollowsItsOwnOu
   ExpectArcRight(e, "obj1");
 }
 
+TEST(ExploreTest, AnEndSpeedIsNotMeasuredOnFramesTheTrackerCoastedThrough) {
+  // random-96 at 3x noise with half the marks hidden: the free box's marks
+  // were lost for the whole of its check push through the centroid and found
+  // again only after it. Its path over the push was a prediction that had
+  // never seen it move, still, so the push ended at 0% of the finger's speed:
+  // a stop, bounded at 1.00. Coasted frames now give no end speed.
+  scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                        "/random-96-free-box-whose-marks-are-hidden-3x-noise.json");
+  s.devices.faults.occluded_marks = 0.5;
+  const Explored e = Explore(s);
+  ExpectArcRight(e, "obj1");
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+}
+
 TEST(ExploreTest, AFingerThatMissedTriesAgainThroughTheCentroid) {
   // random-26 at 3x noise: the carving gave a cylinder on a turning box a
   // footprint with a corner outside the real cylinder, and the push with the
