@@ -77,10 +77,16 @@ Eigen::Vector2d Rotate(double theta, const Eigen::Vector2d& v) {
 }
 
 // The finger force while it slid the object: the median over the middle half of the contact.
-std::optional<double> SlidingForce(const devices::PushRecord& r) {
+// The finger's force at every sample in contact, in time order.
+std::vector<double> ContactForces(const devices::PushRecord& r) {
   std::vector<double> f;
   for (const auto& s : r.path)
     if (s.force_n > 0) f.push_back(s.force_n);
+  return f;
+}
+
+std::optional<double> SlidingForce(const devices::PushRecord& r) {
+  const std::vector<double> f = ContactForces(r);
   if (f.size() < 20) return std::nullopt;
   std::vector<double> mid(f.begin() + f.size() / 4, f.begin() + 3 * f.size() / 4);
   std::nth_element(mid.begin(), mid.begin() + mid.size() / 2, mid.end());
@@ -640,6 +646,17 @@ struct Exploration::Impl {
     std::map<std::string, Motion2> own_motion;
     std::map<std::string, double> top_of;
     for (const auto& b : bodies) top_of[b.id] = b.top_height_m;
+    // Where every body's marks but `id`'s lie in the frame after the push.
+    auto others_marks_px = [&](const std::string& id) {
+      std::vector<Eigen::Vector2d> px;
+      for (const auto& bt : log.tracks.bodies) {
+        const auto top = top_of.find(bt.id);
+        if (bt.id == id || top == top_of.end()) continue;
+        for (const auto& p : bt.last)
+          if (p) px.push_back(frames.back().Project({p->x(), p->y(), top->second}));
+      }
+      return px;
+    };
     for (const auto& bt : log.tracks.bodies) {
       motion::Points2 b, a;
       bt.Pairs(&b, &a);
@@ -754,20 +771,13 @@ struct Exploration::Impl {
       }
       const double rms = std::sqrt(sq / s.before.size());
       if (rms <= std::max(kMisTrackedM, kMisTrackedShare * moved)) continue;
-      std::vector<Eigen::Vector2d> taken;
-      for (const auto& bt : log.tracks.bodies) {
-        const auto top = top_of.find(bt.id);
-        if (bt.id == b.id || top == top_of.end()) continue;
-        for (const auto& p : bt.last)
-          if (p) taken.push_back(frames.back().Project({p->x(), p->y(), top->second}));
-      }
       const Eigen::Vector2d c = n->centroid.head<2>();
       double reach = 0;
       for (const auto& mk : b.marks) reach = std::max(reach, (mk - c).norm());
       reach += pushed.value->travel_after_contact_m + kPatternMarginM;
       const int need = std::min<int>(3, static_cast<int>(b.marks.size()));
-      const auto found =
-          track::FindPattern(frames.back(), b, c, reach, taken, kPatternTolM, need, o.track);
+      const auto found = track::FindPattern(frames.back(), b, c, reach, others_marks_px(b.id),
+                                            kPatternTolM, need, o.track);
       auto f = found ? fit(found->before, found->after) : Result<motion::MotionFit>::Fail("");
       if (f.ok()) {
         s.before = found->before;
@@ -832,15 +842,8 @@ struct Exploration::Impl {
         const auto body = std::find_if(bodies.begin(), bodies.end(),
                                        [&](const track::Body& b) { return b.id == id; });
         if (body == bodies.end()) return;
-        std::vector<Eigen::Vector2d> taken;
         const CameraFrame& last = frames.back();
-        for (const auto& bt : log.tracks.bodies) {
-          if (bt.id == id) continue;
-          const auto top = top_of.find(bt.id);
-          if (top == top_of.end()) continue;
-          for (const auto& p : bt.last)
-            if (p) taken.push_back(last.Project({p->x(), p->y(), top->second}));
-        }
+        const std::vector<Eigen::Vector2d> taken = others_marks_px(id);
         const Eigen::Vector2d c = n->centroid.head<2>();
         const Eigen::Vector2d c_after = motion::Apply(*it->second.motion, c);
         const double tolerance = std::max(kTurnByMarksM, 3 * outline_sigma[id]);
@@ -1036,9 +1039,7 @@ struct Exploration::Impl {
       learn::PushObservation obs;
       obs.blocked = pushed.value->blocked;
       {
-        std::vector<double> contact;
-        for (const auto& sm : pushed.value->path)
-          if (sm.force_n > 0) contact.push_back(sm.force_n);
+        std::vector<double> contact = ContactForces(*pushed.value);
         if (!contact.empty()) {
           std::nth_element(contact.begin(), contact.begin() + contact.size() / 2, contact.end());
           obs.median_force_n = contact[contact.size() / 2];

@@ -301,6 +301,19 @@ TEST(MarkTrackTest, ABodyLostUntilThePushEndedIsFoundAgainWhereItStopped) {
   EXPECT_LT(narrow_found, 2);
 }
 
+// A frame of `start` with its first solid turned by `theta` about its base
+// centre and shifted by `shift`.
+CameraFrame TurnedBlock(devices::EmulatedCamera& camera, const world::Snapshot& start, double theta,
+                        const Eigen::Vector2d& shift) {
+  const world::Solid& block = start.solids[0];
+  const Eigen::Vector3d c = block.world_T_body.translation();
+  world::Snapshot w = start;
+  w.solids[0].world_T_body = Eigen::Translation3d(c + Eigen::Vector3d(shift.x(), shift.y(), 0)) *
+                             Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()) *
+                             Eigen::Translation3d(-c) * block.world_T_body;
+  return camera.Render(w, std::nullopt, 1.0);
+}
+
 // A round body's outline gives where its centre went but not its turn; its
 // marks in the frame after the push give the turn about that centre, even
 // where the centre is known only to a fraction of a millimetre.
@@ -312,11 +325,7 @@ TEST(MarkTrackTest, ATurnAboutAKnownCentreIsFoundFromTheMarksInView) {
   const Body body = BodyOf(block);
   const Eigen::Vector3d c = block.world_T_body.translation();
   auto turned = [&](double theta, const Eigen::Vector2d& shift) {
-    world::Snapshot w = start;
-    w.solids[0].world_T_body = Eigen::Translation3d(c + Eigen::Vector3d(shift.x(), shift.y(), 0)) *
-                               Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()) *
-                               Eigen::Translation3d(-c) * block.world_T_body;
-    return camera.Render(w, std::nullopt, 1.0);
+    return TurnedBlock(camera, start, theta, shift);
   };
   const Eigen::Vector2d shift(0.02, 0.01);
   const Eigen::Vector2d outline_error(0.0003, -0.0002);
@@ -358,11 +367,7 @@ TEST(MarkTrackTest, APatternIsFoundAfreshHoweverFarItTurned) {
   const Eigen::Vector3d c = block.world_T_body.translation();
   const Eigen::Vector2d shift(-0.03, 0.012);
   const double theta = -1.37;  // random-93's carrier: 78 degrees
-  world::Snapshot w = start;
-  w.solids[0].world_T_body = Eigen::Translation3d(c + Eigen::Vector3d(shift.x(), shift.y(), 0)) *
-                             Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()) *
-                             Eigen::Translation3d(-c) * block.world_T_body;
-  const CameraFrame after = camera.Render(w, std::nullopt, 1.0);
+  const CameraFrame after = TurnedBlock(camera, start, theta, shift);
   const auto found = FindPattern(after, body, c.head<2>(), 0.1, {}, 0.001, 3);
   ASSERT_TRUE(found);
   EXPECT_EQ(found->marks, static_cast<int>(body.marks.size()));
