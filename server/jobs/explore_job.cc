@@ -785,8 +785,8 @@ struct Exploration::Impl {
         s.motion = f.value->motion;
         s.covariance = f.value->covariance;
         mark_notes.push_back(b.id + Fmt("'s marks missed their rigid fit by %.1f mm: found again "
-                                        "by %d of them in the frame after the push",
-                                        rms * 1e3, found->marks));
+                                        "by %.0f of them in the frame after the push",
+                                        rms * 1e3, static_cast<double>(found->marks)));
       }
     }
     // Bodies without marks, by their outlines in the top range images.

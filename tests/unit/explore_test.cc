@@ -279,6 +279,11 @@ TEST(ExploreTest, AFixedChildWhoseMarksHoppedInAFastTurnIsFoundAfreshAndFixed) {
   const Explored e = Explore(s);
   for (const char* id : {"obj2", "obj3"}) ExpectArcRight(e, id);
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  // The push's outcome says so, with the marks it found.
+  bool said = false;
+  for (const auto& p : e.out.pushes)
+    said = said || p.outcome.find("found again by 3 of them") != std::string::npos;
+  EXPECT_TRUE(said);
 }
 
 TEST(ExploreTest, APinnedBoxWhoseScannedCentroidMissedItsPinIsAnAxis) {
