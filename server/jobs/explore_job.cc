@@ -277,6 +277,10 @@ constexpr double kPatternMarginM = 0.01;
 constexpr double kMarkOnTopM = 0.003;
 // Two objects whose bases lie this near stand on the same base.
 constexpr double kSameBaseM = 0.003;
+// A body that went this far with a pushed one, as one rigid body to within
+// the marks' noise or this share of how far it went, rode on it.
+constexpr double kRideMinMoveM = 0.010;
+constexpr double kRideShare = 0.005;
 
 // A push that moved a top less than this may not have uncovered anything
 // new under it: no look under it then.
@@ -1197,6 +1201,42 @@ struct Exploration::Impl {
       if (id != target) ++as.pushes;
     }
 
+    // A body the scan stood on the floor that went with the pushed one as one
+    // rigid body, to within the marks' noise, and rises above its top while
+    // touching it, stands on it (random-65: a box on a free box that it
+    // overhangs, carved down to the floor under the overhang; a neighbour
+    // pushed ahead slips or turns against the pusher instead). Its pushes so
+    // far were relative to the floor: its arc starts afresh on the new carrier.
+    const auto target_marks = seen.find(target);
+    if (split_pieces.empty() && target_marks != seen.end() && target_marks->second.motion &&
+        !outline_sigma.count(target)) {
+      const Motion2 with = *target_marks->second.motion;
+      const model::Node* carrier = m.FindNode(target);
+      for (const auto& [id, s] : seen) {
+        const model::Node* n = m.FindNode(id);
+        const model::Arc* a = m.SupportOf(id);
+        if (!carrier || id == target || !s.motion || outline_sigma.count(id) ||
+            s.before.size() < 2 || !n || !a || a->parent != model::kFloorId ||
+            n->top_height < carrier->top_height + kHeightOverlapM ||
+            decompose::ConvexDistance(n->footprint, carrier->footprint) > o.neighbour_contact_m)
+          continue;
+        double sq = 0, moved = 0;
+        for (std::size_t k = 0; k < s.before.size(); ++k) {
+          sq += (motion::Apply(with, s.before[k]) - s.after[k]).squaredNorm();
+          moved = std::max(moved, (s.after[k] - s.before[k]).norm());
+        }
+        const double rms = std::sqrt(sq / s.before.size());
+        if (moved < kRideMinMoveM || rms > std::max(4 * sigma_res, kRideShare * moved)) continue;
+        if (learn::StandOn(&m, id, target).ok()) {
+          state[id] = ArcState{};
+          mark_notes.push_back(id +
+                               Fmt(" went %.0f mm with it as one rigid body (%.2f mm off) "
+                                   "and rises above it: ",
+                                   moved * 1e3, rms * 1e3) +
+                               id + " stands on " + target + ", not on the floor");
+        }
+      }
+    }
     const Motion2 target_since_before = since_scan[target];
     // Move the graph's geometry by what each body did.
     for (auto& [id, s] : seen) {

@@ -329,4 +329,73 @@ Result<SplitOutcome> SplitUnder(model::Model* m, const std::string& id, const Po
   return R::Ok({id, lower.id});
 }
 
+// How far below the child's base a carrier's top may lie and still hold it
+// (a voxel and a little).
+constexpr double kStandOnToleranceM = 0.005;
+
+Result<bool> StandOn(model::Model* m, const std::string& child, const std::string& carrier) {
+  using R = Result<bool>;
+  model::Node* upper = nullptr;
+  model::Node* lower = nullptr;
+  for (auto& n : m->nodes) {
+    if (n.kind != model::NodeKind::kObject) continue;
+    if (n.id == child) upper = &n;
+    if (n.id == carrier) lower = &n;
+  }
+  if (!upper || !lower || child == carrier)
+    return R::Fail("stand on: \"" + child + "\" and \"" + carrier + "\" must be two objects");
+  auto arc_it = std::find_if(m->arcs.begin(), m->arcs.end(), [&](const model::Arc& a) {
+    return a.kind == model::ArcKind::kSupport && a.child == child;
+  });
+  if (arc_it == m->arcs.end()) return R::Fail("stand on: \"" + child + "\" has no support arc");
+  if (arc_it->parent != model::kFloorId)
+    return R::Fail("stand on: \"" + child + "\" does not stand on the floor");
+  const double base = upper->bbox_min.z(), top = upper->top_height, h = lower->top_height;
+  // (The scan may have seen the child's base at that top already, with no
+  // carrier under it that it could tell.)
+  if (!(h > base - kStandOnToleranceM && h < top))
+    return R::Fail("stand on: \"" + carrier + "\"'s top is not between \"" + child +
+                   "\"'s base and top");
+  if (h > base) {
+    upper->volume *= (top - h) / (top - base);
+    upper->bbox_min.z() = h;
+    upper->centroid.z() = 0.5 * (h + top);
+  }
+  upper->mass.reset();
+  upper->friction.reset();
+  // The scan left the carrier's volume under the child's overhang out (no
+  // view saw it); it holds the child, so it is solid under its footprint. A
+  // footprint that does not reach under the child's centroid is only what the
+  // child left in view: as far as the model can tell, it reaches under all of
+  // the child.
+  if (!PolygonContains(lower->footprint, upper->centroid.head<2>())) {
+    Polygon2 both = lower->footprint;
+    both.insert(both.end(), upper->footprint.begin(), upper->footprint.end());
+    lower->footprint = decompose::ConvexHull(both);
+    BoxOf(lower->footprint, lower);
+    for (auto& a : m->arcs)
+      if (a.kind == model::ArcKind::kSupport && a.child == carrier)
+        a.contact_polygon = lower->footprint;
+  }
+  const double z0 = lower->bbox_min.z(), z1 = lower->top_height;
+  lower->centroid << PolygonCentroid(lower->footprint), 0.5 * (z0 + z1);
+  lower->volume = std::max(lower->volume, std::abs(SignedArea(lower->footprint)) * (z1 - z0));
+  arc_it->parent = carrier;
+  arc_it->constraint = model::Constraint{};
+  arc_it->pushes.clear();
+  arc_it->contact_height = h;
+  arc_it->contact_polygon = upper->footprint;
+  arc_it->free_space = lower->footprint;  // the carrier's top
+  m->arcs.erase(std::remove_if(m->arcs.begin(), m->arcs.end(),
+                               [&](const model::Arc& a) {
+                                 // What carries cannot be picked up.
+                                 return (a.kind == model::ArcKind::kAdjacent &&
+                                         ((a.a == child && a.b == carrier) ||
+                                          (a.a == carrier && a.b == child))) ||
+                                        (a.kind == model::ArcKind::kFree && a.child == carrier);
+                               }),
+                m->arcs.end());
+  return R::Ok(true);
+}
+
 }  // namespace hv::learn

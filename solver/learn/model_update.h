@@ -108,4 +108,15 @@ std::optional<LeftBehind> FindLeftBehind(const RangeImage& after, const Polygon2
 Result<SplitOutcome> SplitUnder(model::Model* model, const std::string& id, const Polygon2& was,
                                 double height_m);
 
+/// Stands object `child`, which its support arc put on the floor, on object
+/// `carrier` instead, whose top lies at the child's base (within 5 mm) or
+/// above it: the child's volume below that top was never seen (carved under
+/// an overhang), so the child keeps only what is above it. The arc starts
+/// afresh (unknown, no pushes: those were relative to the floor). The carrier
+/// is taken as solid under its footprint, which grows to the hull of both
+/// where it does not reach under the child's centroid. The child may move over the
+/// carrier's top. An adjacency between the two and the carrier's free arc
+/// (what carries cannot be picked up) go.
+Result<bool> StandOn(model::Model* model, const std::string& child, const std::string& carrier);
+
 }  // namespace hv::learn

@@ -286,6 +286,24 @@ TEST(ExploreTest, AFixedChildWhoseMarksHoppedInAFastTurnIsFoundAfreshAndFixed) {
   EXPECT_TRUE(said);
 }
 
+TEST(ExploreTest, ABoxThatRodeOnTheOnePushedStandsOnIt) {
+  // random-65: a bounded box overhangs the free box it stands on. No view saw
+  // under the overhang, and the scan stood the box on the floor beside what
+  // it left in view of the lower one. Pushed, the lower box took it 40 mm
+  // along as one rigid body; the box was called free at 1.00 on the floor.
+  // It stands on the lower box, which is solid under it.
+  const scene::Scene s = scene::LoadSceneFile(
+      std::string(HV_TEST_DATA_DIR) + "/random-65-box-that-overhangs-the-box-it-stands-on.json");
+  const Explored e = Explore(s);
+  for (const char* id : {"obj4", "obj5"}) ExpectArcRight(e, id);
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  bool said = false;
+  for (const auto& p : e.out.pushes)
+    said =
+        said || p.outcome.find("stands on " + p.object + ", not on the floor") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
 TEST(ExploreTest, APinnedBoxWhoseScannedCentroidMissedItsPinIsAnAxis) {
   // random-117 at 3x noise: a wide cylinder covers most of the pinned box it
   // stands on, and the scan put the box's centroid 6 mm off its pin. Pushed,

@@ -9,6 +9,7 @@
 #include "solver/learn/classify.h"
 #include "solver/learn/model_update.h"
 #include "solver/learn/push_planner.h"
+#include "solver/model/model_json.h"
 #include "solver/motion/rigid_fit.h"
 
 namespace hv::learn {
@@ -1255,6 +1256,74 @@ TEST(ModelUpdateTest, ALayerLeftBehindTakesTheSupportArcAndCarriesThePushedTop) 
   }
   EXPECT_TRUE(low_beside);
   EXPECT_FALSE(top_beside);
+}
+
+// The scan stood a box 60 mm tall on the floor, carved down to it under its
+// overhang, beside the low box (40 mm) it really stands on, whose footprint
+// is the crescent it left in view: a push of the low box took it along.
+TEST(ModelUpdateTest, ABoxThatRodeOnALowerOneStandsOnIt) {
+  model::Model m = OneBox(0.06, 0.02, {0, -0.03});  // o1: what was seen of the low box
+  m.nodes[2].volume = 0.06 * 0.02 * 0.04;
+  m.nodes[2].bbox_min = {-0.03, -0.04, 0};
+  m.nodes[2].bbox_max = {0.03, -0.02, 0.04};
+  m.arcs.push_back(model::Arc::Free("o1"));
+  model::Node tall = m.nodes[2];
+  tall.id = "o2";
+  tall.footprint = {{-0.03, -0.02}, {0.03, -0.02}, {0.03, 0.04}, {-0.03, 0.04}};
+  tall.bbox_min = {-0.03, -0.02, 0};
+  tall.bbox_max = {0.03, 0.04, 0.06};
+  tall.top_height = 0.06;
+  tall.centroid = {0, 0.01, 0.03};
+  tall.volume = 0.06 * 0.06 * 0.06;
+  tall.mass = 0.2;
+  m.nodes.push_back(tall);
+  model::Arc on_floor = model::Arc::Support(model::kFloorId, "o2");
+  on_floor.contact_height = 0.0;
+  on_floor.constraint.type = ConstraintType::kFree;
+  on_floor.constraint.confidence = 0.9;
+  on_floor.pushes.emplace_back();
+  m.arcs.push_back(on_floor);
+  m.arcs.push_back(model::Arc::Adjacent("o1", "o2"));
+  m.arcs.push_back(model::Arc::Free("o2"));
+
+  EXPECT_FALSE(StandOn(&m, "o1", "o2").ok());  // the tall box's top is above the low one's
+  EXPECT_FALSE(StandOn(&m, "o2", "o9").ok());
+  EXPECT_FALSE(StandOn(&m, "o2", "o2").ok());
+  const auto stood = StandOn(&m, "o2", "o1");
+  ASSERT_TRUE(stood.ok()) << stood.error;
+  EXPECT_FALSE(StandOn(&m, "o2", "o1").ok());  // it no longer stands on the floor
+
+  const model::Node* low = m.FindNode("o1");
+  const model::Node* top = m.FindNode("o2");
+  ASSERT_TRUE(low && top);
+  // The tall box keeps what is above the low box's top.
+  EXPECT_NEAR(top->bbox_min.z(), 0.04, 1e-12);
+  EXPECT_NEAR(top->centroid.z(), 0.05, 1e-12);
+  EXPECT_NEAR(top->volume, 0.06 * 0.06 * 0.02, 1e-12);
+  EXPECT_FALSE(top->mass.has_value());  // it was weighed against the floor
+  // The low box did not reach under the tall one's centroid: it reaches
+  // under all of it now, solid, from the floor to its top.
+  EXPECT_TRUE(PolygonContains(low->footprint, {0, 0.01}));
+  EXPECT_NEAR(std::abs(SignedArea(low->footprint)), 0.06 * 0.08, 1e-12);
+  EXPECT_NEAR(low->centroid.y(), 0.0, 1e-12);
+  EXPECT_NEAR(low->centroid.z(), 0.02, 1e-12);
+  EXPECT_NEAR(low->volume, 0.06 * 0.08 * 0.04, 1e-12);
+  EXPECT_NEAR(low->bbox_max.y(), 0.04, 1e-12);
+  EXPECT_EQ(m.SupportOf("o1")->contact_polygon, low->footprint);
+
+  const model::Arc* arc = m.SupportOf("o2");
+  ASSERT_TRUE(arc);
+  EXPECT_EQ(arc->parent, "o1");
+  EXPECT_EQ(arc->constraint.type, ConstraintType::kUnknown);  // pushed against the floor
+  EXPECT_TRUE(arc->pushes.empty());
+  EXPECT_NEAR(arc->contact_height.value_or(0), 0.04, 1e-12);
+  ASSERT_TRUE(arc->free_space);
+  EXPECT_EQ(*arc->free_space, low->footprint);
+  for (const auto& a : m.arcs) {
+    EXPECT_FALSE(a.kind == model::ArcKind::kAdjacent) << "the two no longer stand side by side";
+    EXPECT_FALSE(a.kind == model::ArcKind::kFree && a.child == "o1") << "o1 carries now";
+  }
+  EXPECT_NO_THROW(model::ValidateModel(m, "stand on"));
 }
 
 TEST(ModelUpdateTest, LeftBehindOptionsOutOfRangeAreRefusedByName) {
