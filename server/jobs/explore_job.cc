@@ -281,6 +281,8 @@ constexpr double kSameBaseM = 0.003;
 // the marks' noise or this share of how far it went, rode on it.
 constexpr double kRideMinMoveM = 0.010;
 constexpr double kRideShare = 0.005;
+// A rail carrier's marks within this of a slide along its rail moved as a rail.
+constexpr double kRailCarrierSpreadM = 0.001;
 
 // A push that moved a top less than this may not have uncovered anything
 // new under it: no look under it then.
@@ -398,6 +400,16 @@ struct Exploration::Impl {
       bodies.push_back(b);
     }
     return bodies;
+  }
+  // The direction of `id`'s rail, where its arc is settled as a rail on the floor.
+  std::optional<Eigen::Vector2d> RailOnTheFloor(const std::string& id) const {
+    const auto st = state.find(id);
+    const model::Arc* arc = out.model.SupportOf(id);
+    if (st == state.end() || !st->second.verdict.settled ||
+        st->second.verdict.constraint.type != ConstraintType::kRail || !arc ||
+        arc->parent != model::kFloorId)
+      return std::nullopt;
+    return st->second.verdict.constraint.direction.normalized();
   }
   double sigma_mark() const { return noise.empty() ? o.min_sigma_m : Median(noise); }
   Result<motion::MotionFit> fit(const motion::Points2& b, const motion::Points2& a) const {
@@ -965,6 +977,7 @@ struct Exploration::Impl {
       const auto par_it = seen.find(par);
       const Seen* ps = par_it == seen.end() ? nullptr : &par_it->second;
       std::optional<Motion2> par_motion;
+      std::optional<double> carrier_rail_sigma;  // a rail carrier's marks about its slide
       bool carrier_turn_assumed = false;
       if (par == model::kFloorId) {
         par_motion = Motion2{};
@@ -976,19 +989,32 @@ struct Exploration::Impl {
         // gives the verdict more than a guess's confidence.
         carrier_turn_assumed = outline_turn_unknown.count(par) && par_motion->t.norm() > 0.001;
         // A carrier settled as a rail on the floor does not turn, and slides
-        // only along its rail: of its round outline's move only the part
-        // along the rail is kept (random-95 at 3x: an axis on a rail, whose
-        // centre the outline's error across the rail put 2.4 mm off).
-        const auto carrier = state.find(par);
-        const model::Arc* carrier_arc = m.SupportOf(par);
-        if (outline_turn_unknown.count(par) && carrier != state.end() &&
-            carrier->second.verdict.settled &&
-            carrier->second.verdict.constraint.type == ConstraintType::kRail && carrier_arc &&
-            carrier_arc->parent == model::kFloorId) {
-          const Eigen::Vector2d along = carrier->second.verdict.constraint.direction.normalized();
-          par_motion->theta = 0;
-          par_motion->t = along * along.dot(par_motion->t);
-          carrier_turn_assumed = false;
+        // only along its rail: its marks' (or round outline's) mean slide
+        // along the rail is its motion (random-95 at 3x: an axis on a rail,
+        // whose centre the outline's error across the rail put 2.4 mm off).
+        // Marks' spread about that slide is what their fit missed by, and goes
+        // to the child's noise: two marks fit any motion exactly, a wrong turn
+        // too (random-76 at 3x: one seen past a taller child's edge turned the
+        // rail by 5 mrad, 0.2 mm off at that mark; a pinned child was bounded).
+        // Marks that strayed farther from a rail's slide show a carrier that
+        // did not move as a rail: their fit stands (random-111 under the
+        // slipping finger: a bounded carrier called a rail, 7 mm off).
+        if (const auto rail = RailOnTheFloor(par); rail && !ps->before.empty()) {
+          double slid = 0;
+          for (std::size_t k = 0; k < ps->before.size(); ++k)
+            slid += rail->dot(ps->after[k] - ps->before[k]) / ps->before.size();
+          const Eigen::Vector2d along = *rail * slid;
+          double sq = 0;
+          for (std::size_t k = 0; k < ps->before.size(); ++k)
+            sq += (ps->after[k] - ps->before[k] - along).squaredNorm();
+          const double spread = std::sqrt(sq / ps->before.size());
+          const bool by_outline = outline_turn_unknown.count(par) > 0;
+          if (by_outline || spread <= kRailCarrierSpreadM) {
+            par_motion->theta = 0;
+            par_motion->t = along;
+            carrier_turn_assumed = false;
+            if (!by_outline) carrier_rail_sigma = spread;
+          }
         }
       }
       // A carrier known to turn on its axis, whose turn no one saw (a round
@@ -1166,7 +1192,9 @@ struct Exploration::Impl {
       // carrier turn it by about 3 mrad of noise at 3x noise: 0.1 mm at the
       // child's marks).
       if (ps)
-        obs.extra_sigma_m = std::hypot(obs.extra_sigma_m, CarriedSigma(ps->covariance, cs.after));
+        obs.extra_sigma_m = std::hypot(
+            obs.extra_sigma_m,
+            carrier_rail_sigma ? *carrier_rail_sigma : CarriedSigma(ps->covariance, cs.after));
       if (!cs.motion) {
         as.failure = outline_error.count(id)
                          ? "its outline in the top range images: " + outline_error[id]

@@ -304,6 +304,22 @@ TEST(ExploreTest, ABoxThatRodeOnTheOnePushedStandsOnIt) {
   EXPECT_TRUE(said);
 }
 
+TEST(ExploreTest, APinnedChildOfARailIsAnAxisThoughOneOfTheRailsTwoMarksWasOff) {
+  // random-76 at 3x noise: a box pinned on a rail cylinder that it overhangs,
+  // which the scan stood on the floor until the cylinder's push took it
+  // along. The cylinder is followed by two marks, one seen past the box's
+  // edge; their fit turned it by 5 mrad, 0.2 mm off at that mark, and the
+  // box's second push no longer fitted its pin: bounded at 1.00. A rail on
+  // the floor does not turn: its marks' mean slide along it is its motion,
+  // and their spread about it the child's extra noise.
+  const scene::Scene s =
+      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                           "/random-76-box-pinned-on-a-rail-cylinder-it-overhangs-3x-noise.json");
+  const Explored e = Explore(s);
+  for (const char* id : {"obj3", "obj4"}) ExpectArcRight(e, id);
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+}
+
 TEST(ExploreTest, APinnedBoxWhoseScannedCentroidMissedItsPinIsAnAxis) {
   // random-117 at 3x noise: a wide cylinder covers most of the pinned box it
   // stands on, and the scan put the box's centroid 6 mm off its pin. Pushed,
@@ -526,10 +542,14 @@ TEST(ExploreTest, AFingerWithNoGripGivesNoConfidentWrongClass) {
   //    seen;
   //  - random-25: a pinned cylinder whose hull the carving squared (86% of
   //    its rectangle) never turned, as no round axis can under a normal
-  //    force alone, and was called fixed.
+  //    force alone, and was called fixed;
+  //  - random-111 at 3x noise: a bounded carrier called a rail (0.74), held
+  //    to its rail though its marks strayed 7 mm from a rail's slide, made
+  //    its bounded child a rail at 0.98.
   for (const char* file : {"random-12-free-box-a-finger-with-no-grip-turns-off.json",
                            "random-113-free-box-on-a-free-box-a-finger-with-no-grip-turns-off.json",
-                           "random-25-nearly-round-pinned-cylinder.json"}) {
+                           "random-25-nearly-round-pinned-cylinder.json",
+                           "random-111-child-of-a-carrier-taken-for-a-rail-3x-noise.json"}) {
     scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/" + file);
     s.devices.faults.slipping_finger = true;
     const Explored e = Explore(s);
