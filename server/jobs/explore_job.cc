@@ -283,6 +283,14 @@ constexpr double kRideMinMoveM = 0.010;
 constexpr double kRideShare = 0.005;
 // A rail carrier's marks within this of a slide along its rail moved as a rail.
 constexpr double kRailCarrierSpreadM = 0.001;
+// A carrier that moved less than this since the scan stands where the scan saw
+// it; of the returns where its child was, this share below its top show that
+// it does not reach under the child.
+constexpr double kStillCarrierM = 0.001;
+constexpr double kStillCarrierRad = 0.01;
+constexpr double kFloorUnderShare = 0.7;
+// A child whose corners lie this near its carrier's outline reaches it.
+constexpr double kOnOutlineM = 0.003;
 
 // A push that moved a top less than this may not have uncovered anything
 // new under it: no look under it then.
@@ -1322,8 +1330,12 @@ struct Exploration::Impl {
     // there, and nothing is split).
     std::string left_behind_note;
     const auto target_seen = seen.find(target);
-    if (o.look_under_after_m > 0 && parent == model::kFloorId && split_pieces.empty() &&
-        target_seen != seen.end() && target_seen->second.motion && !outline_sigma.count(target)) {
+    // Where the scan saw the pushed body, when its marks took it far enough
+    // from there, and this push far enough, to look under it.
+    auto look_under_where = [&]() -> std::optional<Polygon2> {
+      if (!(o.look_under_after_m > 0) || !split_pieces.empty() || target_seen == seen.end() ||
+          !target_seen->second.motion || outline_sigma.count(target))
+        return std::nullopt;
       const model::Node* n = m.FindNode(target);
       const Polygon2 scanned =
           learn::MovePolygon(n->footprint, motion::Inverse(since_scan[target]));
@@ -1333,40 +1345,102 @@ struct Exploration::Impl {
         from_scan = std::max(from_scan, (n->footprint[k] - scanned[k]).norm());
         this_push = std::max(this_push, (n->footprint[k] - before[k]).norm());
       }
-      if (from_scan >= o.look_under_after_m && this_push >= kLookUnderPushM) {
-        Stopwatch look_watch(&timing.look_under_s);
-        ++out.looks_under;
-        if (!top_after_image) {
-          auto moved_to = d.manipulator.MoveSensorTo(top_view);
-          auto img = moved_to.ok() ? d.range_sensor.Capture(top_view)
-                                   : Result<RangeImage>::Fail(moved_to.error);
-          if (img.ok()) {
-            top_after_image = *img.value;
-          } else {
-            left_behind_note = "no top range image to look under it (" + img.error + ")";
-          }
+      if (from_scan < o.look_under_after_m || this_push < kLookUnderPushM) return std::nullopt;
+      return scanned;
+    };
+    // Every object but `a` and `b`, as it stands.
+    auto others_than = [&](const std::string& a, const std::string& b) {
+      std::vector<learn::Neighbour> others;
+      for (const auto& other : m.nodes)
+        if (other.kind == model::NodeKind::kObject && other.id != a && other.id != b)
+          others.push_back({other.footprint, other.top_height});
+      return others;
+    };
+    // The top range image after the push, taken once.
+    auto top_after = [&]() {
+      if (!top_after_image) {
+        auto moved_to = d.manipulator.MoveSensorTo(top_view);
+        auto img = moved_to.ok() ? d.range_sensor.Capture(top_view)
+                                 : Result<RangeImage>::Fail(moved_to.error);
+        if (img.ok()) {
+          top_after_image = *img.value;
+        } else {
+          left_behind_note = "no top range image to look under it (" + img.error + ")";
         }
-        std::vector<learn::Neighbour> others;
-        for (const auto& other : m.nodes)
-          if (other.kind == model::NodeKind::kObject && other.id != target)
-            others.push_back({other.footprint, other.top_height});
-        const double base = n->bbox_min.z(), top = n->top_height;
-        const Polygon2 now = n->footprint;
-        const auto left = top_after_image ? learn::FindLeftBehind(*top_after_image, scanned, now,
-                                                                  base, top, others, o.left_behind)
-                                          : std::nullopt;
-        if (left) {
-          auto split = learn::SplitUnder(&m, target, scanned, left->top_m);
-          if (split.ok()) {
-            state[split.value->added] = ArcState{};
-            since_scan[split.value->added] = Motion2{};
-            ++out.layers_found;
-            left_behind_note =
-                "it left a layer behind where the scan saw it: " + split.value->added +
-                Fmt(", top %.0f mm (%.0f range returns), now under it", left->top_m * 1e3,
-                    left->returns);
-          }
+      }
+    };
+    if (const auto scanned_at = parent == model::kFloorId ? look_under_where() : std::nullopt) {
+      Stopwatch look_watch(&timing.look_under_s);
+      ++out.looks_under;
+      top_after();
+      const model::Node* n = m.FindNode(target);
+      const auto left =
+          top_after_image
+              ? learn::FindLeftBehind(*top_after_image, *scanned_at, n->footprint, n->bbox_min.z(),
+                                      n->top_height, others_than(target, ""), o.left_behind)
+              : std::nullopt;
+      if (left) {
+        auto split = learn::SplitUnder(&m, target, *scanned_at, left->top_m);
+        if (split.ok()) {
+          state[split.value->added] = ArcState{};
+          since_scan[split.value->added] = Motion2{};
+          ++out.layers_found;
+          left_behind_note = "it left a layer behind where the scan saw it: " + split.value->added +
+                             Fmt(", top %.0f mm (%.0f range returns), now under it",
+                                 left->top_m * 1e3, left->returns);
         }
+      }
+    }
+    // The other way round, a child beside the object it was flush against,
+    // whose lower part the scan gave to that object and stood the child on it
+    // (random-99 at 1x: a free box beside a fixed slab of 17 mm, called
+    // bounded at 1.00 when a push back met the slab): where it was and no
+    // longer is, the carrier's top should show, and the floor shows instead.
+    const model::Arc* target_arc = SupportArc(&m, target);
+    const std::string carrier_id = target_arc ? target_arc->parent : "";
+    const model::Node* carrier_node = m.FindNode(carrier_id);
+    auto still_since_scan = [&](const std::string& id) {
+      const model::Node* cn = m.FindNode(id);
+      if (!cn) return false;
+      const Eigen::Vector2d c = cn->centroid.head<2>();
+      const Motion2& mo = since_scan[id];
+      return (motion::Apply(mo, c) - c).norm() < kStillCarrierM &&
+             std::abs(mo.theta) < kStillCarrierRad;
+    };
+    const auto child_scanned_at =
+        parent != model::kFloorId && carrier_node &&
+                carrier_node->kind == model::NodeKind::kObject && still_since_scan(carrier_id) &&
+                carrier_node->top_height - carrier_node->bbox_min.z() > 2 * o.left_behind.part_min_m
+            ? look_under_where()
+            : std::nullopt;
+    // Only a child that reached its carrier's outline where the scan saw it
+    // can have had its lower part given to the carrier.
+    auto reaches_outline = [&](const Polygon2& fp) {
+      int on = 0;
+      for (const auto& p : fp) on += DistanceToOutline(carrier_node->footprint, p) <= kOnOutlineM;
+      return on >= 2;
+    };
+    if (child_scanned_at && reaches_outline(*child_scanned_at)) {
+      Stopwatch look_watch(&timing.look_under_s);
+      ++out.looks_under;
+      top_after();
+      const model::Node* n = m.FindNode(target);
+      const learn::UnderChild under =
+          top_after_image ? learn::LookUnderChild(*top_after_image, *child_scanned_at, n->footprint,
+                                                  carrier_node->footprint, carrier_node->top_height,
+                                                  others_than(target, carrier_id), o.left_behind)
+                          : learn::UnderChild{};
+      const int seen_there = under.below + under.on_top;
+      if (under.below >= o.left_behind.min_returns &&
+          under.below >= kFloorUnderShare * seen_there &&
+          learn::TakeLowerPart(&m, target, *child_scanned_at).ok()) {
+        state[target] = ArcState{};
+        state[target].failure =
+            "its pushes so far were against " + carrier_id + ": to be pushed afresh";
+        left_behind_note =
+            Fmt("where it was, %.0f of %.0f range returns lay below ", under.below, seen_there) +
+            carrier_id + "'s top: its lower part was not " + carrier_id +
+            "'s; it stands beside it, on " + SupportArc(&m, target)->parent;
       }
     }
 

@@ -232,34 +232,52 @@ bool LeftBehindOptions::IsValid(std::string* why) const {
   return true;
 }
 
-std::optional<LeftBehind> FindLeftBehind(const RangeImage& after, const Polygon2& was,
-                                         const Polygon2& now, double base_m, double top_m,
-                                         const std::vector<Neighbour>& others,
-                                         const LeftBehindOptions& o) {
-  if (was.size() < 3 || !(top_m - base_m > 2 * o.part_min_m)) return std::nullopt;
-  auto clear_of = [&](const Polygon2& poly, const Eigen::Vector2d& p) {
-    return poly.size() < 3 || DistanceToPolygon(poly, p) > o.clear_m;
-  };
-  LeftBehind found;
-  std::vector<double> heights;
+namespace {
+
+// A range return clear of every other object: of its footprint, and of its
+// top's height near it (see LeftBehindOptions::neighbour_top_m).
+bool ClearOfOthers(const std::vector<Neighbour>& others, const Eigen::Vector3d& q,
+                   const LeftBehindOptions& o) {
+  return std::all_of(others.begin(), others.end(), [&](const Neighbour& other) {
+    if (other.footprint.size() < 3) return true;
+    const double d = DistanceToPolygon(other.footprint, q.head<2>());
+    return d > o.clear_m && (q.z() > other.top_m + o.spread_m || d > o.neighbour_top_m);
+  });
+}
+
+// Calls `f` with every return of `after` where an object was (`was`, inside
+// its outline's error) and no longer is (clear of `now` and of `others`).
+template <typename F>
+void ForEachVacatedReturn(const RangeImage& after, const Polygon2& was, const Polygon2& now,
+                          const std::vector<Neighbour>& others, const LeftBehindOptions& o, F f) {
   const int w = after.intrinsics.width, h = after.intrinsics.height;
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       if (!after.HasReturn(u, v)) continue;
       const Eigen::Vector3d q = after.WorldPoint(u, v);
       const Eigen::Vector2d p = q.head<2>();
-      if (!PolygonContains(was, p) || DistanceToOutline(was, p) < o.inside_m || !clear_of(now, p))
+      if (!PolygonContains(was, p) || DistanceToOutline(was, p) < o.inside_m ||
+          (now.size() >= 3 && DistanceToPolygon(now, p) <= o.clear_m) ||
+          !ClearOfOthers(others, q, o))
         continue;
-      if (!std::all_of(others.begin(), others.end(), [&](const Neighbour& other) {
-            if (other.footprint.size() < 3) return true;
-            const double d = DistanceToPolygon(other.footprint, p);
-            return d > o.clear_m && (q.z() > other.top_m + o.spread_m || d > o.neighbour_top_m);
-          }))
-        continue;
-      ++found.vacated;
-      if (q.z() > base_m + o.part_min_m && q.z() < top_m - o.part_min_m) heights.push_back(q.z());
+      f(q);
     }
   }
+}
+
+}  // namespace
+
+std::optional<LeftBehind> FindLeftBehind(const RangeImage& after, const Polygon2& was,
+                                         const Polygon2& now, double base_m, double top_m,
+                                         const std::vector<Neighbour>& others,
+                                         const LeftBehindOptions& o) {
+  if (was.size() < 3 || !(top_m - base_m > 2 * o.part_min_m)) return std::nullopt;
+  LeftBehind found;
+  std::vector<double> heights;
+  ForEachVacatedReturn(after, was, now, others, o, [&](const Eigen::Vector3d& q) {
+    ++found.vacated;
+    if (q.z() > base_m + o.part_min_m && q.z() < top_m - o.part_min_m) heights.push_back(q.z());
+  });
   // The lower layer's top is where most of them stand at one height; its
   // sides, seen aslant, spread over every height below it (random-49 at 1x:
   // 62 of 145 returns in the top's band, the rest down its side).
@@ -274,6 +292,87 @@ std::optional<LeftBehind> FindLeftBehind(const RangeImage& after, const Polygon2
   found.returns = static_cast<int>(best);
   found.top_m = heights[from + best / 2];
   return found;
+}
+
+UnderChild LookUnderChild(const RangeImage& after, const Polygon2& was, const Polygon2& now,
+                          const Polygon2& carrier, double carrier_top_m,
+                          const std::vector<Neighbour>& others, const LeftBehindOptions& o) {
+  UnderChild seen;
+  if (was.size() < 3 || carrier.size() < 3) return seen;
+  ForEachVacatedReturn(after, was, now, others, o, [&](const Eigen::Vector3d& q) {
+    const Eigen::Vector2d p = q.head<2>();
+    if (!PolygonContains(carrier, p) || DistanceToOutline(carrier, p) < o.inside_m) return;
+    if (std::abs(q.z() - carrier_top_m) <= o.spread_m) ++seen.on_top;
+    if (q.z() < carrier_top_m - o.part_min_m) ++seen.below;
+  });
+  return seen;
+}
+
+Result<bool> TakeLowerPart(model::Model* m, const std::string& child, const Polygon2& was) {
+  using R = Result<bool>;
+  auto support = [&](const std::string& id) {
+    return std::find_if(m->arcs.begin(), m->arcs.end(), [&](const model::Arc& a) {
+      return a.kind == model::ArcKind::kSupport && a.child == id;
+    });
+  };
+  model::Node* node = nullptr;
+  for (auto& n : m->nodes)
+    if (n.id == child && n.kind == model::NodeKind::kObject) node = &n;
+  const auto arc_it = support(child);
+  if (!node || arc_it == m->arcs.end())
+    return R::Fail("take lower part: no object \"" + child + "\" with a support arc");
+  const std::string carrier_id = arc_it->parent;
+  model::Node* carrier = nullptr;
+  for (auto& n : m->nodes)
+    if (n.id == carrier_id && n.kind == model::NodeKind::kObject) carrier = &n;
+  const auto carrier_arc = support(carrier_id);
+  if (!carrier || carrier_arc == m->arcs.end())
+    return R::Fail("take lower part: \"" + child + "\" does not stand on an object");
+  if (was.size() < 3) return R::Fail("take lower part: the footprint has under 3 corners");
+  // What stays of the carrier: the side of `was` facing its centroid.
+  const Eigen::Vector2d n =
+      (PolygonCentroid(was) - PolygonCentroid(carrier->footprint)).normalized();
+  if (!n.allFinite()) return R::Fail("take lower part: the carrier lies under all of the child");
+  double c = std::numeric_limits<double>::infinity();
+  for (const auto& p : was) c = std::min(c, n.dot(p));
+  const Polygon2 kept = decompose::ClipToHalfPlane(carrier->footprint, n, c);
+  if (kept.size() < 3 || std::abs(SignedArea(kept)) < 1e-8)
+    return R::Fail("take lower part: nothing of the carrier would stay");
+  const double base = carrier->bbox_min.z(), top = node->top_height;
+  const double carrier_height = carrier->top_height - base;
+  node->volume += std::abs(SignedArea(node->footprint)) * (node->bbox_min.z() - base);
+  node->bbox_min.z() = base;
+  node->centroid.z() = 0.5 * (base + top);
+  node->mass.reset();
+  node->friction.reset();
+  carrier->footprint = kept;
+  BoxOf(kept, carrier);
+  carrier->centroid.head<2>() = PolygonCentroid(kept);
+  carrier->volume = std::abs(SignedArea(kept)) * carrier_height;
+  carrier_arc->contact_polygon = kept;
+
+  arc_it->parent = carrier_arc->parent;
+  arc_it->contact_height = carrier_arc->contact_height;
+  arc_it->free_space = carrier_arc->free_space;
+  arc_it->contact_polygon = node->footprint;
+  arc_it->constraint = model::Constraint{};
+  arc_it->pushes.clear();
+  // Its old neighbours stood on the carrier; it stands flush beside it now.
+  m->arcs.erase(std::remove_if(m->arcs.begin(), m->arcs.end(),
+                               [&](const model::Arc& a) {
+                                 return a.kind == model::ArcKind::kAdjacent &&
+                                        (a.a == child || a.b == child);
+                               }),
+                m->arcs.end());
+  m->arcs.push_back(model::Arc::Adjacent(carrier_id, child));
+  const bool carries = std::any_of(m->arcs.begin(), m->arcs.end(), [&](const model::Arc& a) {
+    return a.kind == model::ArcKind::kSupport && a.parent == carrier_id;
+  });
+  const bool free = std::any_of(m->arcs.begin(), m->arcs.end(), [&](const model::Arc& a) {
+    return a.kind == model::ArcKind::kFree && a.child == carrier_id;
+  });
+  if (!carries && !free) m->arcs.push_back(model::Arc::Free(carrier_id));
+  return R::Ok(true);
 }
 
 Result<SplitOutcome> SplitUnder(model::Model* m, const std::string& id, const Polygon2& was,

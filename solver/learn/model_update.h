@@ -100,6 +100,25 @@ std::optional<LeftBehind> FindLeftBehind(const RangeImage& after, const Polygon2
                                          const std::vector<Neighbour>& others,
                                          const LeftBehindOptions& options);
 
+/// Where a child on a carrier was and no longer is, inside the carrier's
+/// footprint, clear of `now` and of `others`, in a top range image taken
+/// after the push: the returns on the carrier's top and those well below it
+/// (`LeftBehindOptions::part_min_m` or more), where the carrier's base shows.
+struct UnderChild {
+  int on_top = 0, below = 0;
+};
+UnderChild LookUnderChild(const RangeImage& after, const Polygon2& was, const Polygon2& now,
+                          const Polygon2& carrier, double carrier_top_m,
+                          const std::vector<Neighbour>& others, const LeftBehindOptions& options);
+
+/// The child `child` takes the part of its carrier that stood under `was`
+/// (its footprint where the scan saw it): that part was the child's own lower
+/// part, which the scan gave to the carrier it stood flush against. The child
+/// then reaches down to the carrier's base and stands on what the carrier
+/// stands on, beside it; its arc starts afresh. The carrier loses the
+/// half-plane beyond `was`; it can be picked up if it carries nothing else.
+Result<bool> TakeLowerPart(model::Model* model, const std::string& child, const Polygon2& was);
+
 /// Splits object `id` in two layers: a new node under it, with footprint
 /// `was` from its base up to `height_m`, takes its support arc (unknown) and
 /// its neighbours on the same base; `id` keeps its footprint above

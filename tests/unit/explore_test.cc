@@ -304,6 +304,22 @@ TEST(ExploreTest, ABoxThatRodeOnTheOnePushedStandsOnIt) {
   EXPECT_TRUE(said);
 }
 
+TEST(ExploreTest, ABoxWhoseLowerPartTheScanGaveToTheSlabBesideItStandsOnTheFloor) {
+  // random-99: a free box flush beside a fixed slab 17 mm tall. The scan gave
+  // the box's lower 17 mm to the slab and stood the rest on it; a push back
+  // met the slab's side, and the box was bounded at 1.00 on its "carrier".
+  // Where the first push took it from, the floor shows, not the slab's top.
+  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                                              "/random-99-free-box-flush-beside-a-low-slab.json");
+  const Explored e = Explore(s);
+  for (const char* id : {"obj0", "obj1"}) ExpectArcRight(e, id);
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  bool said = false;
+  for (const auto& p : e.out.pushes)
+    said = said || p.outcome.find("its lower part was not") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
 TEST(ExploreTest, APinnedChildOfARailIsAnAxisThoughOneOfTheRailsTwoMarksWasOff) {
   // random-76 at 3x noise: a box pinned on a rail cylinder that it overhangs,
   // which the scan stood on the floor until the cylinder's push took it

@@ -1326,6 +1326,61 @@ TEST(ModelUpdateTest, ABoxThatRodeOnALowerOneStandsOnIt) {
   EXPECT_NO_THROW(model::ValidateModel(m, "stand on"));
 }
 
+// random-99: the scan gave a box's lower 17 mm to the slab it stood flush
+// against (one footprint for both) and stood the box's upper part on it.
+TEST(ModelUpdateTest, ABoxWhoseLowerPartTheSlabTookTakesItBackAndStandsBesideIt) {
+  model::Model m = OneBox(0.11, 0.09, {-0.005, 0});  // o1: the slab and the box's lower part
+  m.nodes[2].top_height = 0.017;
+  m.nodes[2].bbox_min = {-0.06, -0.045, 0};
+  m.nodes[2].bbox_max = {0.05, 0.045, 0.017};
+  m.nodes[2].volume = 0.11 * 0.09 * 0.017;
+  model::Node box = m.nodes[2];
+  box.id = "o2";
+  box.footprint = {{0.014, -0.045}, {0.05, -0.045}, {0.05, 0.045}, {0.014, 0.045}};
+  box.bbox_min = {0.014, -0.045, 0.017};
+  box.bbox_max = {0.05, 0.045, 0.032};
+  box.top_height = 0.032;
+  box.centroid = {0.032, 0, 0.0245};
+  box.volume = 0.036 * 0.09 * 0.015;
+  m.nodes.push_back(box);
+  model::Arc on = model::Arc::Support("o1", "o2");
+  on.contact_height = 0.017;
+  on.pushes.emplace_back();
+  m.arcs.push_back(on);
+  m.arcs.push_back(model::Arc::Free("o2"));
+  const Polygon2 was = box.footprint;
+
+  EXPECT_FALSE(TakeLowerPart(&m, "o1", was).ok());  // the slab stands on the floor
+  EXPECT_FALSE(TakeLowerPart(&m, "o9", was).ok());
+  const auto took = TakeLowerPart(&m, "o2", was);
+  ASSERT_TRUE(took.ok()) << took.error;
+  const model::Node* slab = m.FindNode("o1");
+  const model::Node* top = m.FindNode("o2");
+  ASSERT_TRUE(slab && top);
+  EXPECT_NEAR(top->bbox_min.z(), 0.0, 1e-12);
+  EXPECT_NEAR(top->centroid.z(), 0.016, 1e-12);
+  EXPECT_NEAR(top->volume, 0.036 * 0.09 * 0.032, 1e-12);
+  // The slab keeps what lies on its side of the box.
+  EXPECT_NEAR(slab->bbox_max.x(), 0.014, 1e-12);
+  EXPECT_NEAR(std::abs(SignedArea(slab->footprint)), 0.074 * 0.09, 1e-12);
+  EXPECT_NEAR(slab->centroid.x(), -0.023, 1e-12);
+  EXPECT_NEAR(slab->volume, 0.074 * 0.09 * 0.017, 1e-12);
+  const model::Arc* arc = m.SupportOf("o2");
+  ASSERT_TRUE(arc);
+  EXPECT_EQ(arc->parent, model::kFloorId);
+  EXPECT_NEAR(arc->contact_height.value_or(1), 0.0, 1e-12);
+  EXPECT_TRUE(arc->pushes.empty());  // they were against the slab
+  bool beside = false, slab_free = false;
+  for (const auto& a : m.arcs) {
+    beside = beside || (a.kind == model::ArcKind::kAdjacent && a.a == "o1" && a.b == "o2");
+    slab_free = slab_free || (a.kind == model::ArcKind::kFree && a.child == "o1");
+  }
+  EXPECT_TRUE(beside);
+  EXPECT_TRUE(slab_free) << "the slab carries nothing now";
+  EXPECT_NO_THROW(model::ValidateModel(m, "take lower part"));
+  EXPECT_FALSE(TakeLowerPart(&m, "o2", was).ok());  // it stands on the floor now
+}
+
 TEST(ModelUpdateTest, LeftBehindOptionsOutOfRangeAreRefusedByName) {
   std::string why;
   EXPECT_TRUE(LeftBehindOptions{}.IsValid(&why)) << why;

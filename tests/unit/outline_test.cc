@@ -264,5 +264,43 @@ TEST(LeftBehindTest, ANeighboursSideSeenPastItsShortFootprintIsNotALayer) {
       << "the side is not in view: the case is not made";
 }
 
+// random-99: a box flush beside a low slab, whose lower part the scan gave
+// to the slab (one footprint for both up to the slab's top), with the box's
+// upper part on it. Pushed 20 mm away, the box leaves the floor in view where
+// it was, not the slab's top. A box that truly stands on a wider slab leaves
+// the slab's top.
+TEST(LeftBehindTest, ABoxBesideASlabLeavesTheFloorWhereTheSlabSeemedToReach) {
+  const double slab_h = 0.017, box_h = 0.032;
+  for (const double x0 : {-0.17, 0.12}) {  // either side of the sensor
+    auto rect = [](double x_lo, double x_hi) {
+      return Polygon2{{x_lo, -0.044}, {x_hi, -0.044}, {x_hi, 0.044}, {x_lo, 0.044}};
+    };
+    const Polygon2 was = rect(x0 + 0.037, x0 + 0.073);   // the box at the scan
+    const Polygon2 now = rect(x0 + 0.057, x0 + 0.093);   // 20 mm on
+    const Polygon2 scanned_slab = rect(x0, x0 + 0.073);  // the slab and the box's lower part
+    scene::Scene beside = OneBox(0.073 - 0.036, 0.088, slab_h, {x0 + 0.0185, 0, 0}, 5);
+    scene::SceneObject box;
+    box.id = "beside";
+    box.shape = scene::Shape::Box(0.036, 0.088, box_h);
+    box.pose = {x0 + 0.075, 0, 0};
+    box.mass = 0.2;
+    beside.objects.push_back(box);
+    const learn::LeftBehindOptions o;
+    const auto floor =
+        learn::LookUnderChild(TopImage(beside), was, now, scanned_slab, slab_h, {}, o);
+    EXPECT_GE(floor.below, o.min_returns) << x0;
+    EXPECT_LT(floor.on_top, floor.below / 10) << x0;
+
+    scene::Scene on = OneBox(0.073, 0.088, slab_h, {x0 + 0.0365, 0, 0}, 6);
+    box.id = "on";
+    box.on = "box";
+    box.shape = scene::Shape::Box(0.036, 0.088, box_h - slab_h);
+    on.objects.push_back(box);
+    const auto top = learn::LookUnderChild(TopImage(on), was, now, scanned_slab, slab_h, {}, o);
+    EXPECT_GE(top.on_top, o.min_returns) << x0;
+    EXPECT_LT(top.below, top.on_top / 10) << x0;
+  }
+}
+
 }  // namespace
 }  // namespace hv::track
