@@ -66,6 +66,22 @@ model::Arc* SupportArc(model::Model* m, const std::string& child) {
   return nullptr;
 }
 
+// How far `motion` misses marks seen `before` and `after` it (rms), and the
+// farthest any of them went.
+struct Miss {
+  double rms_m = 0, moved_m = 0;
+};
+Miss MissOf(const Motion2& motion, const motion::Points2& before, const motion::Points2& after) {
+  Miss x;
+  double sq = 0;
+  for (std::size_t k = 0; k < before.size(); ++k) {
+    sq += (motion::Apply(motion, before[k]) - after[k]).squaredNorm();
+    x.moved_m = std::max(x.moved_m, (after[k] - before[k]).norm());
+  }
+  x.rms_m = before.empty() ? 0.0 : std::sqrt(sq / before.size());
+  return x;
+}
+
 model::Node* NodeOf(model::Model* m, const std::string& id) {
   for (auto& n : m->nodes)
     if (n.id == id) return &n;
@@ -76,7 +92,6 @@ Eigen::Vector2d Rotate(double theta, const Eigen::Vector2d& v) {
   return Eigen::Rotation2Dd(theta) * v;
 }
 
-// The finger force while it slid the object: the median over the middle half of the contact.
 // The finger's force at every sample in contact, in time order.
 std::vector<double> ContactForces(const devices::PushRecord& r) {
   std::vector<double> f;
@@ -85,6 +100,7 @@ std::vector<double> ContactForces(const devices::PushRecord& r) {
   return f;
 }
 
+// The finger force while it slid the object: the median over the middle half of the contact.
 std::optional<double> SlidingForce(const devices::PushRecord& r) {
   const std::vector<double> f = ContactForces(r);
   if (f.size() < 20) return std::nullopt;
@@ -788,12 +804,7 @@ struct Exploration::Impl {
       const model::Node* n = m.FindNode(b.id);
       if (it == seen.end() || !it->second.motion || it->second.before.size() > 3 || !n) continue;
       Seen& s = it->second;
-      double sq = 0, moved = 0;
-      for (std::size_t k = 0; k < s.before.size(); ++k) {
-        sq += (motion::Apply(*s.motion, s.before[k]) - s.after[k]).squaredNorm();
-        moved = std::max(moved, (s.after[k] - s.before[k]).norm());
-      }
-      const double rms = std::sqrt(sq / s.before.size());
+      const auto [rms, moved] = MissOf(*s.motion, s.before, s.after);
       if (rms <= std::max(kMisTrackedM, kMisTrackedShare * moved)) continue;
       const Eigen::Vector2d c = n->centroid.head<2>();
       double reach = 0;
@@ -1243,10 +1254,10 @@ struct Exploration::Impl {
     // overhangs, carved down to the floor under the overhang; a neighbour
     // pushed ahead slips or turns against the pusher instead). Its pushes so
     // far were relative to the floor: its arc starts afresh on the new carrier.
-    const auto target_marks = seen.find(target);
-    if (split_pieces.empty() && target_marks != seen.end() && target_marks->second.motion &&
+    const auto target_seen = seen.find(target);
+    if (split_pieces.empty() && target_seen != seen.end() && target_seen->second.motion &&
         !outline_sigma.count(target)) {
-      const Motion2 with = *target_marks->second.motion;
+      const Motion2 with = *target_seen->second.motion;
       const model::Node* carrier = m.FindNode(target);
       for (const auto& [id, s] : seen) {
         const model::Node* n = m.FindNode(id);
@@ -1256,12 +1267,7 @@ struct Exploration::Impl {
             n->top_height < carrier->top_height + kHeightOverlapM ||
             decompose::ConvexDistance(n->footprint, carrier->footprint) > o.neighbour_contact_m)
           continue;
-        double sq = 0, moved = 0;
-        for (std::size_t k = 0; k < s.before.size(); ++k) {
-          sq += (motion::Apply(with, s.before[k]) - s.after[k]).squaredNorm();
-          moved = std::max(moved, (s.after[k] - s.before[k]).norm());
-        }
-        const double rms = std::sqrt(sq / s.before.size());
+        const auto [rms, moved] = MissOf(with, s.before, s.after);
         if (moved < kRideMinMoveM || rms > std::max(4 * sigma_res, kRideShare * moved)) continue;
         if (learn::StandOn(&m, id, target).ok()) {
           state[id] = ArcState{};
@@ -1329,7 +1335,6 @@ struct Exploration::Impl {
     // scan saw the object (had the two moved together, the floor would show
     // there, and nothing is split).
     std::string left_behind_note;
-    const auto target_seen = seen.find(target);
     // Where the scan saw the pushed body, when its marks took it far enough
     // from there, and this push far enough, to look under it.
     auto look_under_where = [&]() -> std::optional<Polygon2> {

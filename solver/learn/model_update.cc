@@ -24,6 +24,46 @@ void BoxOf(const Polygon2& fp, model::Node* n) {
 // Two objects whose bases lie this near stand on the same base.
 constexpr double kSameBaseM = 0.003;
 
+model::Node* ObjectNode(model::Model* m, const std::string& id) {
+  for (auto& n : m->nodes)
+    if (n.id == id && n.kind == model::NodeKind::kObject) return &n;
+  return nullptr;
+}
+
+model::Arc* SupportArcOf(model::Model* m, const std::string& child) {
+  for (auto& a : m->arcs)
+    if (a.kind == model::ArcKind::kSupport && a.child == child) return &a;
+  return nullptr;
+}
+
+// An object that carries nothing can be picked up (a free arc); one that
+// carries cannot.
+void MatchFreeArc(model::Model* m, const std::string& id) {
+  const bool carries = std::any_of(m->arcs.begin(), m->arcs.end(), [&](const model::Arc& a) {
+    return a.kind == model::ArcKind::kSupport && a.parent == id;
+  });
+  m->arcs.erase(std::remove_if(m->arcs.begin(), m->arcs.end(),
+                               [&](const model::Arc& a) {
+                                 return carries && a.kind == model::ArcKind::kFree && a.child == id;
+                               }),
+                m->arcs.end());
+  const bool free = std::any_of(m->arcs.begin(), m->arcs.end(), [&](const model::Arc& a) {
+    return a.kind == model::ArcKind::kFree && a.child == id;
+  });
+  if (!carries && !free) m->arcs.push_back(model::Arc::Free(id));
+}
+
+// Drops the adjacency arcs of `id` that `drop` says to.
+template <typename F>
+void DropAdjacent(model::Model* m, const std::string& id, F drop) {
+  m->arcs.erase(std::remove_if(m->arcs.begin(), m->arcs.end(),
+                               [&](const model::Arc& a) {
+                                 return a.kind == model::ArcKind::kAdjacent &&
+                                        (a.a == id || a.b == id) && drop(a.a == id ? a.b : a.a);
+                               }),
+                m->arcs.end());
+}
+
 std::string NextObjectId(const model::Model& m) {
   int top = 0;
   for (const auto& n : m.nodes)
@@ -310,23 +350,14 @@ UnderChild LookUnderChild(const RangeImage& after, const Polygon2& was, const Po
 
 Result<bool> TakeLowerPart(model::Model* m, const std::string& child, const Polygon2& was) {
   using R = Result<bool>;
-  auto support = [&](const std::string& id) {
-    return std::find_if(m->arcs.begin(), m->arcs.end(), [&](const model::Arc& a) {
-      return a.kind == model::ArcKind::kSupport && a.child == id;
-    });
-  };
-  model::Node* node = nullptr;
-  for (auto& n : m->nodes)
-    if (n.id == child && n.kind == model::NodeKind::kObject) node = &n;
-  const auto arc_it = support(child);
-  if (!node || arc_it == m->arcs.end())
+  model::Node* node = ObjectNode(m, child);
+  model::Arc* arc = SupportArcOf(m, child);
+  if (!node || !arc)
     return R::Fail("take lower part: no object \"" + child + "\" with a support arc");
-  const std::string carrier_id = arc_it->parent;
-  model::Node* carrier = nullptr;
-  for (auto& n : m->nodes)
-    if (n.id == carrier_id && n.kind == model::NodeKind::kObject) carrier = &n;
-  const auto carrier_arc = support(carrier_id);
-  if (!carrier || carrier_arc == m->arcs.end())
+  const std::string carrier_id = arc->parent;
+  model::Node* carrier = ObjectNode(m, carrier_id);
+  model::Arc* carrier_arc = SupportArcOf(m, carrier_id);
+  if (!carrier || !carrier_arc)
     return R::Fail("take lower part: \"" + child + "\" does not stand on an object");
   if (was.size() < 3) return R::Fail("take lower part: the footprint has under 3 corners");
   // What stays of the carrier: the side of `was` facing its centroid.
@@ -351,27 +382,16 @@ Result<bool> TakeLowerPart(model::Model* m, const std::string& child, const Poly
   carrier->volume = std::abs(SignedArea(kept)) * carrier_height;
   carrier_arc->contact_polygon = kept;
 
-  arc_it->parent = carrier_arc->parent;
-  arc_it->contact_height = carrier_arc->contact_height;
-  arc_it->free_space = carrier_arc->free_space;
-  arc_it->contact_polygon = node->footprint;
-  arc_it->constraint = model::Constraint{};
-  arc_it->pushes.clear();
+  arc->parent = carrier_arc->parent;
+  arc->contact_height = carrier_arc->contact_height;
+  arc->free_space = carrier_arc->free_space;
+  arc->contact_polygon = node->footprint;
+  arc->constraint = model::Constraint{};
+  arc->pushes.clear();
   // Its old neighbours stood on the carrier; it stands flush beside it now.
-  m->arcs.erase(std::remove_if(m->arcs.begin(), m->arcs.end(),
-                               [&](const model::Arc& a) {
-                                 return a.kind == model::ArcKind::kAdjacent &&
-                                        (a.a == child || a.b == child);
-                               }),
-                m->arcs.end());
+  DropAdjacent(m, child, [](const std::string&) { return true; });
   m->arcs.push_back(model::Arc::Adjacent(carrier_id, child));
-  const bool carries = std::any_of(m->arcs.begin(), m->arcs.end(), [&](const model::Arc& a) {
-    return a.kind == model::ArcKind::kSupport && a.parent == carrier_id;
-  });
-  const bool free = std::any_of(m->arcs.begin(), m->arcs.end(), [&](const model::Arc& a) {
-    return a.kind == model::ArcKind::kFree && a.child == carrier_id;
-  });
-  if (!carries && !free) m->arcs.push_back(model::Arc::Free(carrier_id));
+  MatchFreeArc(m, carrier_id);
   return R::Ok(true);
 }
 
@@ -434,20 +454,13 @@ constexpr double kStandOnToleranceM = 0.005;
 
 Result<bool> StandOn(model::Model* m, const std::string& child, const std::string& carrier) {
   using R = Result<bool>;
-  model::Node* upper = nullptr;
-  model::Node* lower = nullptr;
-  for (auto& n : m->nodes) {
-    if (n.kind != model::NodeKind::kObject) continue;
-    if (n.id == child) upper = &n;
-    if (n.id == carrier) lower = &n;
-  }
+  model::Node* upper = ObjectNode(m, child);
+  model::Node* lower = ObjectNode(m, carrier);
   if (!upper || !lower || child == carrier)
     return R::Fail("stand on: \"" + child + "\" and \"" + carrier + "\" must be two objects");
-  auto arc_it = std::find_if(m->arcs.begin(), m->arcs.end(), [&](const model::Arc& a) {
-    return a.kind == model::ArcKind::kSupport && a.child == child;
-  });
-  if (arc_it == m->arcs.end()) return R::Fail("stand on: \"" + child + "\" has no support arc");
-  if (arc_it->parent != model::kFloorId)
+  model::Arc* arc = SupportArcOf(m, child);
+  if (!arc) return R::Fail("stand on: \"" + child + "\" has no support arc");
+  if (arc->parent != model::kFloorId)
     return R::Fail("stand on: \"" + child + "\" does not stand on the floor");
   const double base = upper->bbox_min.z(), top = upper->top_height, h = lower->top_height;
   // (The scan may have seen the child's base at that top already, with no
@@ -472,28 +485,19 @@ Result<bool> StandOn(model::Model* m, const std::string& child, const std::strin
     both.insert(both.end(), upper->footprint.begin(), upper->footprint.end());
     lower->footprint = decompose::ConvexHull(both);
     BoxOf(lower->footprint, lower);
-    for (auto& a : m->arcs)
-      if (a.kind == model::ArcKind::kSupport && a.child == carrier)
-        a.contact_polygon = lower->footprint;
+    if (model::Arc* below = SupportArcOf(m, carrier)) below->contact_polygon = lower->footprint;
   }
   const double z0 = lower->bbox_min.z(), z1 = lower->top_height;
   lower->centroid << PolygonCentroid(lower->footprint), 0.5 * (z0 + z1);
   lower->volume = std::max(lower->volume, std::abs(SignedArea(lower->footprint)) * (z1 - z0));
-  arc_it->parent = carrier;
-  arc_it->constraint = model::Constraint{};
-  arc_it->pushes.clear();
-  arc_it->contact_height = h;
-  arc_it->contact_polygon = upper->footprint;
-  arc_it->free_space = lower->footprint;  // the carrier's top
-  m->arcs.erase(std::remove_if(m->arcs.begin(), m->arcs.end(),
-                               [&](const model::Arc& a) {
-                                 // What carries cannot be picked up.
-                                 return (a.kind == model::ArcKind::kAdjacent &&
-                                         ((a.a == child && a.b == carrier) ||
-                                          (a.a == carrier && a.b == child))) ||
-                                        (a.kind == model::ArcKind::kFree && a.child == carrier);
-                               }),
-                m->arcs.end());
+  arc->parent = carrier;
+  arc->constraint = model::Constraint{};
+  arc->pushes.clear();
+  arc->contact_height = h;
+  arc->contact_polygon = upper->footprint;
+  arc->free_space = lower->footprint;  // the carrier's top
+  DropAdjacent(m, child, [&](const std::string& other) { return other == carrier; });
+  MatchFreeArc(m, carrier);
   return R::Ok(true);
 }
 
