@@ -27,7 +27,7 @@ struct ArcState {
   learn::Verdict verdict;
   std::string failure;  // why the last push told nothing, if it did not
   bool given_up = false;
-  int failed_pushes = 0;  // pushes the manipulator could not make
+  int failed_pushes = 0;  // pushes the manipulator could not make, or that only grazed
   // After a failed push, the retry goes this way through the centroid: an
   // edge contact on a carved footprint may lie outside the real object.
   std::optional<Eigen::Vector2d> retry_through_centroid;
@@ -307,6 +307,13 @@ constexpr double kStillCarrierRad = 0.01;
 constexpr double kFloorUnderShare = 0.7;
 // A child whose corners lie this near its carrier's outline reaches it.
 constexpr double kOnOutlineM = 0.003;
+
+// A push the force limit did not stop, after which the pushed body was within
+// this of where it was and the finger's force never rose above this, did not
+// load it: the finger passed by or slid off it. Anything held stops the finger
+// at the force limit, and a body on a carrier that slid goes with it.
+constexpr double kGrazeMoveM = 0.001;
+constexpr double kGrazeForceN = 0.5;
 
 // A push that moved a top less than this may not have uncovered anything
 // new under it: no look under it then.
@@ -1242,6 +1249,22 @@ struct Exploration::Impl {
               motion::Apply(to_ref, motion::Apply(motion::Inverse(*par_motion), cs.after[k])));
         }
         as.failure.clear();
+      }
+      // A graze tells nothing of how the body is held; taken as a hold, it
+      // was "fixed, or a rail across that push" (random-26 under the
+      // slipping finger: 0.02 N over 10 mm of finger on a free box, then a
+      // rail at 0.91). It is pushed again through its centroid, as a push
+      // that failed is.
+      if (id == target && cs.motion && par_motion && !obs.blocked &&
+          obs.world_motion_m < kGrazeMoveM && obs.peak_force_n < kGrazeForceN) {
+        obs.touched = false;
+        as.failure = Fmt("the finger only grazed it (%.2f N at most; it moved %.2f mm)",
+                         obs.peak_force_n, obs.world_motion_m * 1e3);
+        as.retry_through_centroid = plan.value->direction;
+        if (++as.failed_pushes >= 2) {
+          as.given_up = true;
+          as.failure += "; twice, so it is not pushed again";
+        }
       }
       as.observations.push_back(obs);
       a->pushes.push_back(ev);

@@ -621,7 +621,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         const auto from = CentroidOffsets(c.motions, shape.centroid);
         for (const auto& d : from) farthest = std::max(farthest, (d - from.front()).norm());
       }
-      std::optional<std::string> took_carrier_reason, pressed_reason;
+      std::optional<std::string> took_carrier_reason, pressed_reason, along_bound_reason;
       const bool carrier_guessed = std::any_of(
           u.begin(), u.end(), [](const PushObservation* p) { return p->carrier_turn_assumed; });
       for (std::size_t i = 0; i < u.size(); ++i) {
@@ -669,8 +669,23 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
                         p->peak_force_n, p->peak_force_n / p->median_force_n, p->median_force_n);
           pressed_reason = buf;
         }
+        // Held on the finger's line, it went off it: along a bound.
+        const bool slid_along_bound =
+            p->through_centroid && !p->blocked && p->end_arm_m && shape.friction_radius_m > 0 &&
+            *p->end_arm_m < o.centred_arm_ratio * shape.friction_radius_m && p->end_heading_rad &&
+            *p->end_heading_rad > o.centred_heading_rad &&
+            *p->end_heading_rad <= kFingerForceMaxRad && ratio < o.centred_aside_ratio;
+        if (slid_along_bound && !along_bound_reason) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf,
+                        "pushed through its centroid, it stayed %.1f mm from the finger's line "
+                        "but went off at %.0f degrees at %.0f%% of the finger's speed: it slid "
+                        "along a bound",
+                        *p->end_arm_m * 1e3, *p->end_heading_rad * 180 / M_PI, 100 * ratio);
+          along_bound_reason = buf;
+        }
         if (p->blocked || (p->through_centroid && ratio < o.doubtful_ratio) || stalled ||
-            took_carrier || pressed) {
+            took_carrier || pressed || slid_along_bound) {
           stops.push_back(p);
           if (along_doubt) doubt = nullptr;
         } else if (!p->through_centroid && p->end_speed_ratio < o.doubtful_ratio) {
@@ -751,6 +766,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
       k.reason = "bounded: limits are the offsets seen so far";
       if (took_carrier_reason) *k.reason += "; " + *took_carrier_reason;
       if (pressed_reason) *k.reason += "; " + *pressed_reason;
+      if (along_bound_reason) *k.reason += "; " + *along_bound_reason;
       const auto aside = std::find_if(stops.begin(), stops.end(), [&](const PushObservation* p) {
         return WentAsideOnly(*p, o);
       });
@@ -895,6 +911,12 @@ bool ClassifyOptions::IsValid(std::string* why) const {
     return bad("off_centre_stop_confidence must be in [0, 1]");
   if (!(off_line_heading_rad > 0 && off_line_heading_rad <= M_PI / 2))
     return bad("off_line_heading_rad must be in (0, pi/2]");
+  if (!(centred_arm_ratio >= 0 && centred_arm_ratio <= off_centre_arm_ratio))
+    return bad("centred_arm_ratio must be in [0, off_centre_arm_ratio]");
+  if (!(centred_heading_rad > 0 && centred_heading_rad <= M_PI / 2))
+    return bad("centred_heading_rad must be in (0, pi/2]");
+  if (!(centred_aside_ratio >= 0 && centred_aside_ratio <= 1))
+    return bad("centred_aside_ratio must be in [0, 1]");
   if (!(aside_stop_confidence >= 0 && aside_stop_confidence <= 1))
     return bad("aside_stop_confidence must be in [0, 1]");
   return true;

@@ -287,6 +287,22 @@ struct ClassifyOptions {
   /// degrees) to the finger's way: the finger met a face oblique to it,
   /// beyond its grip, and the force missed the centroid.
   double off_line_heading_rad = 0.35;
+  /// A push through the centroid that ended within `centred_arm_ratio`
+  /// friction radii of its centroid, whose centroid went off at more than
+  /// `centred_heading_rad` (and at most 90 degrees) and kept less than
+  /// `centred_aside_ratio` of the finger, slid along a bound: a free body the
+  /// finger stays centred on goes its way at its speed, and one the finger
+  /// cannot hold there turns off it (random-28: a bounded box, 0.4 mm from
+  /// the finger's line, went off at 41 degrees at 46% of the finger and was
+  /// called free at 0.86). Over 120 random scenes at 1x and 3x, the other
+  /// pushes through the centroid that went off at more than 20 degrees ended
+  /// 0.2 friction radii away (a bounded box) or 0.4 and more (free ones).
+  /// A finger with no grip pushes a free body along an oblique face's normal
+  /// (random-66 at 3x under it: 0.1 friction radii, 25 degrees, 42%), so the
+  /// stop is capped at `off_centre_stop_confidence`.
+  double centred_arm_ratio = 0.1;
+  double centred_heading_rad = 0.52;
+  double centred_aside_ratio = 0.6;
   /// Marks that no rigid motion per push explains (the free fit's chi-square
   /// per degree of freedom above `max_rigid_misfit`) are not one body: most
   /// often two objects the scan took as one, with too few marks on one of

@@ -304,6 +304,17 @@ TEST(ExploreTest, ABoxThatRodeOnTheOnePushedStandsOnIt) {
   EXPECT_TRUE(said);
 }
 
+TEST(ExploreTest, ABoundedBoxThatSlidAlongItsBoundOffTheFingersLineIsBounded) {
+  // random-28: pushed back through its centroid, a bounded box stayed on the
+  // finger's line (0.4 mm off it) but went off at 41 degrees at 46% of the
+  // finger's speed, along its bound, and was called free at 0.86.
+  const scene::Scene s = scene::LoadSceneFile(
+      std::string(HV_TEST_DATA_DIR) + "/random-28-bounded-box-that-slid-along-its-bound.json");
+  const Explored e = Explore(s);
+  for (const char* id : {"obj0", "obj1", "obj2"}) ExpectArcRight(e, id);
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+}
+
 TEST(ExploreTest, ABoxWhoseLowerPartTheScanGaveToTheSlabBesideItStandsOnTheFloor) {
   // random-99: a free box flush beside a fixed slab 17 mm tall. The scan gave
   // the box's lower 17 mm to the slab and stood the rest on it; a push back
@@ -561,11 +572,16 @@ TEST(ExploreTest, AFingerWithNoGripGivesNoConfidentWrongClass) {
   //    force alone, and was called fixed;
   //  - random-111 at 3x noise: a bounded carrier called a rail (0.74), held
   //    to its rail though its marks strayed 7 mm from a rail's slide, made
-  //    its bounded child a rail at 0.98.
+  //    its bounded child a rail at 0.98;
+  //  - random-26 at 3x noise: the finger grazed a free box on a turned axis
+  //    carrier (0.02 N over 10 mm, 0.07 mm of motion), which was taken as
+  //    "did not move: fixed, or a rail across that push", then a rail at
+  //    0.91. A graze tells nothing: the box is pushed again.
   for (const char* file : {"random-12-free-box-a-finger-with-no-grip-turns-off.json",
                            "random-113-free-box-on-a-free-box-a-finger-with-no-grip-turns-off.json",
                            "random-25-nearly-round-pinned-cylinder.json",
-                           "random-111-child-of-a-carrier-taken-for-a-rail-3x-noise.json"}) {
+                           "random-111-child-of-a-carrier-taken-for-a-rail-3x-noise.json",
+                           "random-26-free-box-a-finger-with-no-grip-grazed-3x-noise.json"}) {
     scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/" + file);
     s.devices.faults.slipping_finger = true;
     const Explored e = Explore(s);

@@ -653,6 +653,51 @@ TEST(ClassifyTest, APushThroughTheCentroidThatPressedHardShortOfTheForceLimitMet
   EXPECT_EQ(push(12.9, true).constraint.type, ConstraintType::kFree);
 }
 
+TEST(ClassifyTest, APushThroughTheCentroidThatStayedOnTheFingersLineButWentOffItMetABound) {
+  // random-28: a bounded box checked back through its centroid ended 0.4 mm
+  // from the finger's line, its centroid going 41 degrees off the finger's
+  // way at 46% of its speed: along its bound. A free body the finger stays
+  // centred on goes its way at its speed.
+  std::mt19937_64 rng(41);
+  ChildShape box = Box(Eigen::Vector2d(0.123, 0.07));
+  box.friction_radius_m = 0.0387;
+  auto push = [&](double end_arm_m, double heading_deg, double speed) {
+    // (Turning as it went: a slide without a turn is a rail's.)
+    const Eigen::Vector2d slide(0.05 * speed, 0.05 * speed * std::tan(heading_deg * M_PI / 180));
+    PushObservation p = Observe(AboutPoint(0.3, box.centroid, slide), {1, 0}, &rng);
+    p.through_centroid = true;
+    p.finger_travel_m = 0.05;
+    p.end_speed_ratio = speed;
+    p.end_heading_rad = heading_deg * M_PI / 180;
+    p.end_arm_m = end_arm_m;
+    return p;
+  };
+  ClassifyOptions unchecked = Options();
+  unchecked.check_slide_bounded = 1;  // (a slide may lie short of a bound: not checked here)
+  const auto v = ClassifyByModelSelection({push(0.0004, 41, 0.46)}, box, unchecked);
+  ExpectBoundedWithTheOtherSideNext(v);
+  // A finger with no grip pushes a free body off its line along an oblique face.
+  EXPECT_NEAR(v.constraint.confidence, unchecked.off_centre_stop_confidence, 1e-9);
+  ASSERT_TRUE(v.constraint.reason);
+  EXPECT_NE(
+      v.constraint.reason->find("stayed 0.4 mm from the finger's line but went off at 41 "
+                                "degrees at 46% of the finger's speed: it slid along a bound"),
+      std::string::npos)
+      << *v.constraint.reason;
+  // Turned under the finger (0.3 friction radii off its line at the end),
+  // nearer the finger's way (as a finger with no grip pushes a free body
+  // along an oblique face's normal), or keeping up with the finger: free.
+  for (const auto& p : {push(0.012, 41, 0.46), push(0.0004, 25, 0.42), push(0.0004, 41, 0.7)}) {
+    const auto free = ClassifyByModelSelection({p}, box, unchecked);
+    EXPECT_EQ(free.constraint.type, ConstraintType::kFree) << *free.constraint.reason;
+  }
+  ClassifyOptions bad = unchecked;
+  bad.centred_aside_ratio = 2;
+  EXPECT_NE(ClassifyByModelSelection({push(0.0004, 41, 0.46)}, box, bad)
+                .constraint.reason->find("centred_aside_ratio"),
+            std::string::npos);
+}
+
 TEST(ClassifyTest, APushThroughTheCentroidThatTheChildDidNotKeepUpWithIsABound) {
   // random-23: the child met its bound and the finger pushed child and rail
   // carrier on together. The end speed, taken in the world because the
