@@ -308,6 +308,31 @@ constexpr double kFloorUnderShare = 0.7;
 // A child whose corners lie this near its carrier's outline reaches it.
 constexpr double kOnOutlineM = 0.003;
 
+// A mark that stayed this near where it was while its body's other marks
+// went this far stayed with what it is on (seen at the edge of the body's
+// top, half covered, its centre shifts by a millimetre or two as the body
+// uncovers it).
+constexpr double kLeftBehindM = 0.003;
+constexpr double kLeftBehindFarM = 0.010;
+
+// Of three marks or more, the one that stayed within kLeftBehindM of where it
+// was while the others went kLeftBehindFarM or more as one rigid body (within
+// kMisTrackedM, or kMisTrackedShare of how far they went), if there is one.
+std::optional<std::size_t> LeftBehind(const motion::Points2& before, const motion::Points2& after) {
+  for (std::size_t k = 0; k < before.size(); ++k) {
+    if ((after[k] - before[k]).norm() > kLeftBehindM) continue;
+    motion::Points2 b, a;
+    for (std::size_t i = 0; i < before.size(); ++i)
+      if (i != k) b.push_back(before[i]), a.push_back(after[i]);
+    const auto f = motion::FitClosedForm(b, a);
+    if (!f.ok()) continue;
+    const auto [rms, moved] = MissOf(f.value->motion, b, a);
+    if (moved >= kLeftBehindFarM && rms <= std::max(kMisTrackedM, kMisTrackedShare * moved))
+      return k;
+  }
+  return std::nullopt;
+}
+
 // A push the force limit did not stop, after which the pushed body was within
 // this of where it was and the finger's force never rose above this, did not
 // load it: the finger passed by or slid off it. Anything held stops the finger
@@ -740,6 +765,23 @@ struct Exploration::Impl {
       }
       return "";
     };
+    // The body other than `id` on whose top a mark seen at `id`'s top lies,
+    // put there along the camera's ray, where that body's own marks stayed
+    // put: a still neighbour's mark that the scan gave to `id`.
+    auto still_owner_of = [&](const std::string& id, const Eigen::Vector2d& p) -> std::string {
+      const double below_eye = eye.z() - top_of[id];
+      if (!(below_eye > 0)) return "";
+      for (const auto& [other, mo] : own_motion) {
+        const model::Node* on = m.FindNode(other);
+        if (other == id || !on) continue;
+        const double scale = (eye.z() - top_of[other]) / below_eye;
+        const Eigen::Vector2d q = eye.head<2>() + scale * (p - eye.head<2>());
+        if (DistanceToPolygon(on->footprint, q) <= kMarkOnTopM &&
+            (motion::Apply(mo, q) - q).norm() <= kStillNeighbourM)
+          return other;
+      }
+      return "";
+    };
     for (const auto& bt : log.tracks.bodies) {
       Seen s;
       std::vector<std::size_t> mark_of;  // the node's mark index of each pair
@@ -748,6 +790,25 @@ struct Exploration::Impl {
         s.before.push_back(*bt.first[k]);
         s.after.push_back(*bt.last[k]);
         mark_of.push_back(k);
+      }
+      if (s.before.size() >= 3) {
+        const auto left = LeftBehind(s.before, s.after);
+        const std::string owner = left ? still_owner_of(bt.id, s.before[*left]) : "";
+        model::Node* node = NodeOf(&m, bt.id);
+        if (!owner.empty() && node && mark_of[*left] < node->markers.size()) {
+          const std::size_t gone = mark_of[*left];
+          node->markers.erase(node->markers.begin() + gone);
+          mark_notes.push_back(
+              "one of " + bt.id +
+              Fmt("'s marks stayed within %.1f mm while the others went %.0f mm as one rigid body",
+                  (s.after[*left] - s.before[*left]).norm() * 1e3,
+                  MissOf(Motion2{}, s.before, s.after).moved_m * 1e3) +
+              ": it lies on " + owner + "'s top, and is " + owner + "'s");
+          s.before.erase(s.before.begin() + *left);
+          s.after.erase(s.after.begin() + *left);
+          mark_of.erase(mark_of.begin() + *left);
+          for (auto& k : mark_of) k -= k > gone;  // the node's marks after it moved up one
+        }
       }
       if (auto groups = learn::FindSecondMotion(s.before, s.after, second)) {
         Seen a, b;

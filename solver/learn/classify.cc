@@ -626,8 +626,12 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
           u.begin(), u.end(), [](const PushObservation* p) { return p->carrier_turn_assumed; });
       for (std::size_t i = 0; i < u.size(); ++i) {
         const PushObservation* p = u[i];
-        const double ratio =
-            p->through_centroid ? std::min(p->end_speed_ratio, kept_up(i)) : p->end_speed_ratio;
+        // (A neighbour that stopped it held it back, not a bound of its own:
+        // random-11, a free box pushed back into an axis neighbour it stood
+        // flush against, fell behind the finger and was bounded at 0.85.)
+        const double ratio = p->through_centroid && !p->stopped_by_neighbour
+                                 ? std::min(p->end_speed_ratio, kept_up(i))
+                                 : p->end_speed_ratio;
         // A free object that turns under the finger keeps some speed (see
         // ClassifyOptions::stall_ratio): a push with a moment that all but
         // stopped met a bound, and needs no push through the centroid to say so.

@@ -304,6 +304,24 @@ TEST(ExploreTest, ABoxThatRodeOnTheOnePushedStandsOnIt) {
   EXPECT_TRUE(said);
 }
 
+TEST(ExploreTest, ACarriersMarkThatTheScanGaveToItsChildStaysWithTheCarrier) {
+  // random-53: a free box on a fixed cylinder. The scan gave the box one of
+  // the cylinder's marks, seen under the box's edge. Pushed back through its
+  // centroid, the box's four went 47 mm and that one stayed within 0.8 mm,
+  // 47 mm off their fit: the box was taken as two objects and then bounded
+  // at 0.85. It is the cylinder's, as the first push shows (0.2 mm against
+  // 10 mm).
+  const scene::Scene s = scene::LoadSceneFile(
+      std::string(HV_TEST_DATA_DIR) + "/random-53-carrier-mark-seen-under-its-childs-edge.json");
+  const Explored e = Explore(s);
+  for (const char* id : {"obj0", "obj1"}) ExpectArcRight(e, id);
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  bool said = false;
+  for (const auto& p : e.out.pushes)
+    said = said || p.outcome.find("stayed within") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
 TEST(ExploreTest, ABoundedBoxThatSlidAlongItsBoundOffTheFingersLineIsBounded) {
   // random-28: pushed back through its centroid, a bounded box stayed on the
   // finger's line (0.4 mm off it) but went off at 41 degrees at 46% of the

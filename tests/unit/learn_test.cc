@@ -722,6 +722,13 @@ TEST(ClassifyTest, APushThroughTheCentroidThatTheChildDidNotKeepUpWithIsABound) 
   EXPECT_EQ(held.constraint.type, ConstraintType::kBounded);
   EXPECT_LT(held.next_direction.x(), -0.99);  // its other side is next
 
+  // Held back by a neighbour it was pushed into (random-11: a free box pushed
+  // back into an axis neighbour it stood flush against): no bound of its own.
+  PushObservation into_neighbour = along_x(0.001);
+  into_neighbour.stopped_by_neighbour = true;
+  EXPECT_EQ(ClassifyByModelSelection({turned, into_neighbour}, Box(), Options()).constraint.type,
+            ConstraintType::kFree);
+
   // Kept up with the finger: free.
   const auto free = ClassifyByModelSelection({turned, along_x(0.045)}, Box(), Options());
   EXPECT_EQ(free.constraint.type, ConstraintType::kFree);
