@@ -791,6 +791,10 @@ struct Exploration::Impl {
         s.after.push_back(*bt.last[k]);
         mark_of.push_back(k);
       }
+      // A still neighbour's mark that the scan gave to this body stays put
+      // as the body goes (random-53: a fixed carrier's mark under a free
+      // box's edge; kept, it missed the box's fit by 47 mm on its next push,
+      // and the box was taken for two objects): it leaves the node.
       if (s.before.size() >= 3) {
         const auto left = LeftBehind(s.before, s.after);
         const std::string owner = left ? still_owner_of(bt.id, s.before[*left]) : "";
