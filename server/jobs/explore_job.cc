@@ -900,6 +900,8 @@ struct Exploration::Impl {
     std::map<std::string, double> outline_sigma;
     std::map<std::string, std::string> outline_error;
     std::set<std::string> outline_turn_unknown;
+    // A body's one mark, where no fit of its outline put it where it was seen.
+    std::map<std::string, std::pair<Eigen::Vector2d, Eigen::Vector2d>> lone_mark_missed;
     std::optional<RangeImage> top_after_image;  // for a look under what moved, below
     if (top_before) {
       auto top_after = d.range_sensor.Capture(top_view);
@@ -916,12 +918,24 @@ struct Exploration::Impl {
           if (other.kind == model::NodeKind::kObject && other.id != id &&
               std::abs(other.bbox_min.z() - n->bbox_min.z()) < kSameBaseM)
             others.push_back(other.footprint);
-        auto t = track::TrackOutline(*top_before, *top_after.value, n->footprint, n->bbox_min.z(),
-                                     n->top_height, learn::IsRound(n->footprint), {}, others);
+        // Its one mark, too few for a motion of its own, tells the outline's
+        // fits apart (random-115: a pinned box under a tall cylinder turned
+        // 88 degrees; its one mark showed it, its outline fitted 3 degrees).
+        // (Two marks that gave no motion did not move as one rigid body: one
+        // of them is wrong, and nothing tells which.)
+        std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> marks;
+        if (const auto it = seen.find(id); it != seen.end() && !it->second.motion &&
+                                           it->second.before.size() == 1 && n->markers.size() == 1)
+          marks.emplace_back(it->second.before[0], it->second.after[0]);
+        auto t =
+            track::TrackOutline(*top_before, *top_after.value, n->footprint, n->bbox_min.z(),
+                                n->top_height, learn::IsRound(n->footprint), {}, others, marks);
         if (!t.ok()) {
           outline_error[id] = t.error;
           return;
         }
+        if (t.value->mark_miss_m && *t.value->mark_miss_m > track::OutlineOptions{}.mark_agree_m)
+          lone_mark_missed[id] = marks.front();
         // Four points about the centroid stand in for marks.
         Seen s;
         const Eigen::Vector2d c = n->centroid.head<2>();
@@ -1029,14 +1043,25 @@ struct Exploration::Impl {
       const auto sg = outline_sigma.find(target);
       const double allowed =
           std::max(kRiderAgreesM, 3 * (sg == outline_sigma.end() ? 0.0 : sg->second));
+      // Nor where the outline's fit missed the body's one mark, and a child's
+      // marks put it where it was seen (random-115: a pinned box under a tall
+      // cylinder turned 88 degrees; its outline, half hidden, fitted 3, 41 mm
+      // off its mark, and the box was bounded at 0.75). A lone mark may be
+      // taken for another of its body's, unseen at the scan (under occluded
+      // marks, 4 to 20 mm off): only a child that agrees with it overrules.
+      const auto lone = lone_mark_missed.find(target);
       for (const auto& child : m.nodes) {
-        if (!take_rider) break;
         const model::Arc* ca = m.SupportOf(child.id);
         const auto cs = seen.find(child.id);
         if (!ca || ca->parent != target || cs == seen.end() || !cs->second.motion ||
             cs->second.before.size() < 2)
           continue;
-        if (outline_motion &&
+        const bool by_lone_mark =
+            lone != lone_mark_missed.end() &&
+            (motion::Apply(*cs->second.motion, lone->second.first) - lone->second.second).norm() <=
+                track::OutlineOptions{}.mark_agree_m;
+        if (!take_rider && !by_lone_mark) continue;
+        if (!by_lone_mark && outline_motion &&
             (motion::Apply(*cs->second.motion, c) - motion::Apply(*outline_motion, c)).norm() >
                 allowed)
           continue;

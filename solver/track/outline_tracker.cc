@@ -126,10 +126,11 @@ std::vector<Eigen::Vector2d> OutlinePoints(const RangeImage& image, const Polygo
   return out;
 }
 
-Result<OutlineMotion> TrackOutline(const RangeImage& before, const RangeImage& after,
-                                   const Polygon2& footprint, double base_height_m,
-                                   double top_height_m, bool round, const OutlineOptions& o,
-                                   const std::vector<Polygon2>& neighbours) {
+Result<OutlineMotion> TrackOutline(
+    const RangeImage& before, const RangeImage& after, const Polygon2& footprint,
+    double base_height_m, double top_height_m, bool round, const OutlineOptions& o,
+    const std::vector<Polygon2>& neighbours,
+    const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& marks) {
   using R = Result<OutlineMotion>;
   const Points src = OutlinePoints(before, footprint, 0.004, base_height_m, top_height_m, o);
   // After the push, what stands on a neighbour's footprint is the
@@ -170,6 +171,22 @@ Result<OutlineMotion> TrackOutline(const RangeImage& before, const RangeImage& a
                        std::abs(motion::WrapAngle(chosen->motion.theta)))
       chosen = &f;
   }
+  // The marks seen choose among the fits that explain the outline, where the
+  // one chosen misses them.
+  auto mark_miss = [&](const IcpResult& f) {
+    double worst = 0;
+    for (const auto& [b, a] : marks)
+      worst = std::max(worst, (motion::Apply(f.motion, b) - a).norm());
+    return worst;
+  };
+  if (!marks.empty() && mark_miss(*chosen) > o.mark_agree_m) {
+    const IcpResult* agrees = nullptr;
+    for (const auto& f : fits)
+      if (f.inliers >= o.min_points && f.rms <= o.max_rms_m && mark_miss(f) <= o.mark_agree_m &&
+          (!agrees || f.score < agrees->score))
+        agrees = &f;
+    if (agrees) chosen = agrees;
+  }
   if (chosen->inliers < o.min_points || chosen->rms > o.max_rms_m)
     return R::Fail("its outline did not fit after the push (" + std::to_string(chosen->inliers) +
                    " of " + std::to_string(src.size()) + " pixels within 3 mm)");
@@ -183,6 +200,7 @@ Result<OutlineMotion> TrackOutline(const RangeImage& before, const RangeImage& a
   out.sigma_m =
       std::max(o.min_sigma_m, chosen->rms * std::sqrt(8.0 / std::max(8, chosen->inliers)));
   out.angle_known = !round;
+  if (!marks.empty()) out.mark_miss_m = mark_miss(*chosen);
   return R::Ok(out);
 }
 

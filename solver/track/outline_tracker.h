@@ -6,6 +6,8 @@
 // other (trimmed ICP, several starting angles). It is coarser than the marks (the range sensor's
 // pixels are millimetres wide), so it comes with its own uncertainty.
 
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include "solver/core/footprint.h"
@@ -25,6 +27,9 @@ struct OutlineOptions {
   /// The least uncertainty claimed for a moved point: outline_test's random
   /// boxes land their corners 0.52 mm RMS from the truth.
   double min_sigma_m = 4e-4;
+  /// A fit that puts each of the body's marks within this of where it was
+  /// seen agrees with them (TrackOutline's `marks`).
+  double mark_agree_m = 0.003;
 };
 
 struct OutlineMotion {
@@ -33,6 +38,9 @@ struct OutlineMotion {
   int points = 0;           ///< outline pixels of the body before the push
   double sigma_m = 0;       ///< standard deviation of a point moved by `motion`
   bool angle_known = true;  ///< false for a round outline: its turn cannot be seen
+  /// How far `motion` puts the farthest of the marks given from where it was
+  /// seen (nullopt: none given).
+  std::optional<double> mark_miss_m;
 };
 
 /// A body's outline in one image, within `region` grown by `margin_m`: the
@@ -51,11 +59,17 @@ std::vector<Eigen::Vector2d> OutlinePoints(const RangeImage& image, const Polygo
 /// `neighbours`: the footprints before the push of the bodies beside it (on
 /// the same base), whose sides would otherwise pass for its own after the
 /// push. Where it moved into a neighbour's old place (shoving it along), the
-/// fit has fewer points there, not wrong ones.
-Result<OutlineMotion> TrackOutline(const RangeImage& before, const RangeImage& after,
-                                   const Polygon2& footprint, double base_height_m,
-                                   double top_height_m, bool round,
-                                   const OutlineOptions& options = {},
-                                   const std::vector<Polygon2>& neighbours = {});
+/// fit has fewer points there, not wrong ones. `marks`: where the body's
+/// marks were seen before and after the push (world x, y), too few for a
+/// motion of their own: of the fits that explain the outline, one that puts
+/// them where they were seen is taken over one that does not (an outline
+/// half hidden under a child fits a small turn about as well as a quarter
+/// turn); where none does, the fit stands and `mark_miss_m` says by how much
+/// it misses them (a lone mark may have been taken for another).
+Result<OutlineMotion> TrackOutline(
+    const RangeImage& before, const RangeImage& after, const Polygon2& footprint,
+    double base_height_m, double top_height_m, bool round, const OutlineOptions& options = {},
+    const std::vector<Polygon2>& neighbours = {},
+    const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& marks = {});
 
 }  // namespace hv::track

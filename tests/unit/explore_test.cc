@@ -322,6 +322,20 @@ TEST(ExploreTest, ACarriersMarkThatTheScanGaveToItsChildStaysWithTheCarrier) {
   EXPECT_TRUE(said);
 }
 
+TEST(ExploreTest, APinnedBoxWhoseOutlineMissedItsOneMarkIsAnAxis) {
+  // random-115: a thin pinned box under a tall free cylinder, one mark of it
+  // in view. Pushed, it turned 88 degrees; its outline, half hidden, fitted a
+  // 3 degree turn 41 mm off that mark, and it was called bounded at 0.75 and
+  // the cylinder unknown. The cylinder's marks put that mark where it was
+  // seen: they give its turn.
+  const scene::Scene s =
+      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
+                           "/random-115-pinned-box-under-a-tall-cylinder-turned-a-quarter.json");
+  const Explored e = Explore(s);
+  for (const char* id : {"obj0", "obj1"}) ExpectArcRight(e, id);
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+}
+
 TEST(ExploreTest, ABoundedBoxThatSlidAlongItsBoundOffTheFingersLineIsBounded) {
   // random-28: pushed back through its centroid, a bounded box stayed on the
   // finger's line (0.4 mm off it) but went off at 41 degrees at 46% of the

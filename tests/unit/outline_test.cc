@@ -112,6 +112,37 @@ TEST(OutlineTest, ABoxThatStayedStillHasNoMotionAndACoveredTopStillShowsItsOutli
   EXPECT_LT(CornerError(fp, stayed.value->motion, from, from), kPointToleranceM);
 }
 
+TEST(OutlineTest, TheBodysOwnMarkTellsAQuarterTurnFromNoneAndSaysWhenNoFitPutsItThere) {
+  // A square outline fits a quarter turn as well as none (random-115: a
+  // pinned box half hidden under a cylinder turned 88 degrees; its outline
+  // fitted a 3 degree turn, 41 mm off its one mark).
+  const scene::Pose2 from{0.02, 0.01, 0.1}, to{0.03, 0.0, 0.1 + M_PI / 2};
+  const scene::Pose2 unturned{to.x, to.y, from.yaw};  // the same outline
+  const scene::Scene a = OneBox(0.06, 0.06, 0.03, from, 1), b = OneBox(0.06, 0.06, 0.03, to, 2);
+  const Polygon2 fp = BoxFootprint(a.objects[0]);
+  const RangeImage before = TopImage(a), after = TopImage(b);
+  auto at = [](const scene::Pose2& p) -> Eigen::Vector2d {  // 20 mm and 15 mm off the centre
+    return Eigen::Vector2d(p.x, p.y) + Eigen::Rotation2Dd(p.yaw) * Eigen::Vector2d(0.02, 0.015);
+  };
+  // Its mark seen where each of the two puts it: that one.
+  for (const scene::Pose2& end : {to, unturned}) {
+    std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> marks;
+    marks.emplace_back(at(from), at(end));
+    auto m = TrackOutline(before, after, fp, 0.0, 0.03, false, {}, {}, marks);
+    ASSERT_TRUE(m.ok()) << m.error;
+    EXPECT_LT(CornerError(fp, m.value->motion, from, end), kPointToleranceM) << end.yaw;
+  }
+  // A mark where no fit of the outline puts it: the fit stands, and says by
+  // how much it misses the mark.
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> astray;
+  astray.emplace_back(at(from), at(to) + Eigen::Vector2d(0.0, 0.03));
+  auto missed = TrackOutline(before, after, fp, 0.0, 0.03, false, {}, {}, astray);
+  ASSERT_TRUE(missed.ok()) << missed.error;
+  ASSERT_TRUE(missed.value->mark_miss_m);
+  EXPECT_GT(*missed.value->mark_miss_m, 0.02);
+  EXPECT_FALSE(TrackOutline(before, after, fp, 0.0, 0.03, false).value->mark_miss_m);
+}
+
 TEST(OutlineTest, ATallerNeighbourThatStayedPutIsNotTakenForTheBodysOwnSides) {
   // random-3 under occluded marks: a low box flush against a taller one,
   // pushed 31 mm away and turned 0.36 rad. The taller box's sides stand in
