@@ -308,6 +308,10 @@ constexpr double kFloorUnderShare = 0.7;
 // A child whose corners lie this near its carrier's outline reaches it.
 constexpr double kOnOutlineM = 0.003;
 
+// The outline tracker's options: its fits and how near a lone mark must fall
+// to agree with one.
+const track::OutlineOptions kOutline{};
+
 // A mark that stayed this near where it was while its body's other marks
 // went this far stayed with what it is on (seen at the edge of the body's
 // top, half covered, its centre shifts by a millimetre or two as the body
@@ -736,51 +740,51 @@ struct Exploration::Impl {
       if (auto f = motion::FitClosedForm(b, a); f.ok()) own_motion[bt.id] = f.value->motion;
     }
     const Eigen::Vector3d eye = frames.front().world_T_camera.translation();
-    // The body other than `id` that marks seen at `id`'s top moved with, once
-    // put on that body's top along the camera's rays: a neighbour's marks
-    // that the scan gave to `id` (a lower one's seen past the edge of its top,
-    // a higher one's seen over it).
-    // They must lie on its top and have moved with it, within a tenth of how
-    // far they went (random-82: 0.8 mm over 36 mm, the marks half hidden
-    // by the edge they were seen past).
-    auto owner_of = [&](const std::string& id, const Seen& g) -> std::string {
+    // The body other than `id` for which `fits(node, its motion, to_top)`
+    // holds, where `to_top` puts a point seen at `id`'s top on that body's top
+    // along the camera's ray.
+    auto owner_where = [&](const std::string& id, auto&& fits) -> std::string {
       const double below_eye = eye.z() - top_of[id];
       if (!(below_eye > 0)) return "";  // the rays do not reach a top at the camera's height
       for (const auto& [other, mo] : own_motion) {
         const model::Node* on = m.FindNode(other);
         if (other == id || !on) continue;
         const double scale = (eye.z() - top_of[other]) / below_eye;
-        auto on_other = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
+        auto to_top = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
           return eye.head<2>() + scale * (p - eye.head<2>());
         };
-        bool all = !g.before.empty();
-        for (std::size_t k = 0; k < g.before.size() && all; ++k) {
-          const Eigen::Vector2d b = on_other(g.before[k]), a = on_other(g.after[k]);
-          const double moved = (a - b).norm();
-          const bool on_top = DistanceToPolygon(on->footprint, b) <= kMarkOnTopM;
-          all = on_top && moved >= second.distinct_m &&
-                (motion::Apply(mo, b) - a).norm() <= std::max(4 * second.sigma_m, 0.1 * moved);
-        }
-        if (all) return other;
+        if (fits(*on, mo, to_top)) return other;
       }
       return "";
     };
+    // The body other than `id` that marks seen at `id`'s top moved with: a
+    // neighbour's marks that the scan gave to `id` (a lower one's seen past
+    // the edge of its top, a higher one's seen over it).
+    // They must lie on its top and have moved with it, within a tenth of how
+    // far they went (random-82: 0.8 mm over 36 mm, the marks half hidden
+    // by the edge they were seen past).
+    auto owner_of = [&](const std::string& id, const Seen& g) -> std::string {
+      return owner_where(id, [&](const model::Node& on, const Motion2& mo, auto&& to_top) {
+        if (g.before.empty()) return false;
+        for (std::size_t k = 0; k < g.before.size(); ++k) {
+          const Eigen::Vector2d b = to_top(g.before[k]), a = to_top(g.after[k]);
+          const double moved = (a - b).norm();
+          if (DistanceToPolygon(on.footprint, b) > kMarkOnTopM || moved < second.distinct_m ||
+              (motion::Apply(mo, b) - a).norm() > std::max(4 * second.sigma_m, 0.1 * moved))
+            return false;
+        }
+        return true;
+      });
+    };
     // The body other than `id` on whose top a mark seen at `id`'s top lies,
-    // put there along the camera's ray, where that body's own marks stayed
-    // put: a still neighbour's mark that the scan gave to `id`.
+    // where that body's own marks stayed put: a still neighbour's mark that
+    // the scan gave to `id`.
     auto still_owner_of = [&](const std::string& id, const Eigen::Vector2d& p) -> std::string {
-      const double below_eye = eye.z() - top_of[id];
-      if (!(below_eye > 0)) return "";
-      for (const auto& [other, mo] : own_motion) {
-        const model::Node* on = m.FindNode(other);
-        if (other == id || !on) continue;
-        const double scale = (eye.z() - top_of[other]) / below_eye;
-        const Eigen::Vector2d q = eye.head<2>() + scale * (p - eye.head<2>());
-        if (DistanceToPolygon(on->footprint, q) <= kMarkOnTopM &&
-            (motion::Apply(mo, q) - q).norm() <= kStillNeighbourM)
-          return other;
-      }
-      return "";
+      return owner_where(id, [&](const model::Node& on, const Motion2& mo, auto&& to_top) {
+        const Eigen::Vector2d q = to_top(p);
+        return DistanceToPolygon(on.footprint, q) <= kMarkOnTopM &&
+               (motion::Apply(mo, q) - q).norm() <= kStillNeighbourM;
+      });
     };
     for (const auto& bt : log.tracks.bodies) {
       Seen s;
@@ -927,14 +931,14 @@ struct Exploration::Impl {
         if (const auto it = seen.find(id); it != seen.end() && !it->second.motion &&
                                            it->second.before.size() == 1 && n->markers.size() == 1)
           marks.emplace_back(it->second.before[0], it->second.after[0]);
-        auto t =
-            track::TrackOutline(*top_before, *top_after.value, n->footprint, n->bbox_min.z(),
-                                n->top_height, learn::IsRound(n->footprint), {}, others, marks);
+        auto t = track::TrackOutline(*top_before, *top_after.value, n->footprint, n->bbox_min.z(),
+                                     n->top_height, learn::IsRound(n->footprint), kOutline, others,
+                                     marks);
         if (!t.ok()) {
           outline_error[id] = t.error;
           return;
         }
-        if (t.value->mark_miss_m && *t.value->mark_miss_m > track::OutlineOptions{}.mark_agree_m)
+        if (t.value->mark_miss_m && *t.value->mark_miss_m > kOutline.mark_agree_m)
           lone_mark_missed[id] = marks.front();
         // Four points about the centroid stand in for marks.
         Seen s;
@@ -1050,16 +1054,18 @@ struct Exploration::Impl {
       // taken for another of its body's, unseen at the scan (under occluded
       // marks, 4 to 20 mm off): only a child that agrees with it overrules.
       const auto lone = lone_mark_missed.find(target);
+      const bool by_lone_mark_possible = lone != lone_mark_missed.end();
       for (const auto& child : m.nodes) {
+        if (!take_rider && !by_lone_mark_possible) break;  // neither rule applies
         const model::Arc* ca = m.SupportOf(child.id);
         const auto cs = seen.find(child.id);
         if (!ca || ca->parent != target || cs == seen.end() || !cs->second.motion ||
             cs->second.before.size() < 2)
           continue;
         const bool by_lone_mark =
-            lone != lone_mark_missed.end() &&
+            by_lone_mark_possible &&
             (motion::Apply(*cs->second.motion, lone->second.first) - lone->second.second).norm() <=
-                track::OutlineOptions{}.mark_agree_m;
+                kOutline.mark_agree_m;
         if (!take_rider && !by_lone_mark) continue;
         if (!by_lone_mark && outline_motion &&
             (motion::Apply(*cs->second.motion, c) - motion::Apply(*outline_motion, c)).norm() >

@@ -47,6 +47,25 @@ const testing::ArcScore* ExpectArcRight(const Explored& e, const std::string& tr
   return nullptr;
 }
 
+// A scene kept in tests/data, as hveval random-scene made it.
+scene::Scene TestData(const std::string& file) {
+  return scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/" + file);
+}
+
+// Whether some push's outcome says `phrase`.
+bool SomePushSays(const Explored& e, const std::string& phrase) {
+  for (const auto& p : e.out.pushes)
+    if (p.outcome.find(phrase) != std::string::npos) return true;
+  return false;
+}
+
+// Expects every arc of the scene to be right.
+void ExpectEveryArcRight(const Explored& e) {
+  for (const auto& a : e.score.arcs)
+    EXPECT_TRUE(a.Right(kRailTolRad, kAxisTolM))
+        << a.truth_id << ": true " << ToString(a.truth) << ", found " << ToString(a.found);
+}
+
 scene::Scene Reference(const std::string& name) {
   return scene::LoadSceneFile((fs::path(HV_SHARED_DIR) / "scenes" / (name + ".json")).string());
 }
@@ -120,12 +139,9 @@ TEST(ExploreTest, ACheckPushOutOfReachIsTurnedRatherThanGivenUp) {
   // would tell a bound from a turn needs the finger where the neighbour
   // stands. A direction within 40 degrees tests the same side. The scene as
   // the generator made it (hveval random-scene 33), kept.
-  const scene::Scene s =
-      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/random-33-check-push-blocked.json");
+  const scene::Scene s = TestData("random-33-check-push-blocked.json");
   const Explored e = Explore(s);
-  for (const auto& a : e.score.arcs)
-    EXPECT_TRUE(a.Right(kRailTolRad, kAxisTolM))
-        << a.truth_id << ": true " << ToString(a.truth) << ", found " << ToString(a.found);
+  ExpectEveryArcRight(e);
   EXPECT_TRUE(e.out.model.complete);
 }
 
@@ -137,8 +153,7 @@ TEST(ExploreTest, ABoundedBoxPushedAwayFromItsFlushNeighbourIsBounded) {
   // neighbour ahead of the push can stop it at the force limit. Pushed back
   // the other way, the box does stop against its neighbour, and that side's
   // limit is taken to be where the neighbour stands.
-  const scene::Scene s =
-      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/random-27-flush-pairs.json");
+  const scene::Scene s = TestData("random-27-flush-pairs.json");
   const Explored e = Explore(s);
   const testing::ArcScore* a = ExpectArcRight(e, "obj0");
   ASSERT_TRUE(a);
@@ -156,12 +171,9 @@ TEST(ExploreTest, ABoundedBoxThatSlidAsideAtItsStopIsBounded) {
   // that did not move held nothing back, and no free body's centroid goes
   // off at more than 75 degrees to the push. The scene as the generator made
   // it (hveval random-scene 54), kept.
-  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                              "/random-54-bounded-box-beside-a-free-one.json");
+  const scene::Scene s = TestData("random-54-bounded-box-beside-a-free-one.json");
   const Explored e = Explore(s);
-  for (const auto& a : e.score.arcs)
-    EXPECT_TRUE(a.Right(kRailTolRad, kAxisTolM))
-        << a.truth_id << ": true " << ToString(a.truth) << ", found " << ToString(a.found);
+  ExpectEveryArcRight(e);
   const testing::ArcScore* a = ExpectArcRight(e, "obj0");
   ASSERT_TRUE(a);
   const model::Arc* arc = e.out.model.SupportOf(a->node_id);
@@ -177,13 +189,10 @@ TEST(ExploreTest, ACarrierWhoseMarksTheChildCoversIsFollowedByItsOutline) {
   // motion relative to its carrier was never known (unknown after two pushes).
   // Marks that close to the child now bring the top range image in, and the
   // carrier's outline shows that it stayed still.
-  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                              "/random-36-carrier-marks-at-the-edge.json");
+  const scene::Scene s = TestData("random-36-carrier-marks-at-the-edge.json");
   const Explored e = Explore(s);
   ASSERT_EQ(e.score.arcs.size(), 2u);
-  for (const auto& a : e.score.arcs)
-    EXPECT_TRUE(a.Right(kRailTolRad, kAxisTolM))
-        << a.truth_id << ": true " << ToString(a.truth) << ", found " << ToString(a.found);
+  ExpectEveryArcRight(e);
 }
 
 TEST(ExploreTest, ACarrierSeenByTwoCloseMarksLendsItsChildItsUncertainty) {
@@ -192,8 +201,7 @@ TEST(ExploreTest, ACarrierSeenByTwoCloseMarksLendsItsChildItsUncertainty) {
   // noise, which moves the child's marks 0.1 mm relative to it; taken as
   // exact, that was a motion, and the box was bounded at 0.99. The carrier's
   // fit covariance now adds to the child's noise.
-  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                              "/random-34-fixed-on-two-marks-3x-noise.json");
+  const scene::Scene s = TestData("random-34-fixed-on-two-marks-3x-noise.json");
   ExpectArcRight(Explore(s), "obj3");
 }
 
@@ -202,8 +210,7 @@ TEST(ExploreTest, TwoCarrierMarksThatBreakRigidityGiveNoCarrierMotion) {
   // shows two marks. One of them was taken over by a mark of the box passing
   // over it; the pair's distance changed by 1.7 mm, their fit turned the
   // carrier by 13 degrees, and the box, relative to it, was bounded at 1.00.
-  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                              "/random-40-hijacked-carrier-mark-3x-noise.json");
+  const scene::Scene s = TestData("random-40-hijacked-carrier-mark-3x-noise.json");
   ExpectArcRight(Explore(s), "obj3");
 }
 
@@ -212,8 +219,7 @@ TEST(ExploreTest, ABoundedBoxThatTurnsAtItsStopIsNotAnAxis) {
   // slid to the stop and turned about its centroid: before and after, an
   // axis (0.88). Frame by frame, the point it turned about wandered by 14 mm;
   // an axis's stays within 0.01 mm.
-  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                              "/random-7-bounded-box-turns-at-its-stop.json");
+  const scene::Scene s = TestData("random-7-bounded-box-turns-at-its-stop.json");
   const Explored e = Explore(s);
   ExpectArcRight(e, "obj3");
 
@@ -238,8 +244,7 @@ TEST(ExploreTest, ABoundedChildThatStoppedWhileItsRailCarrierWentOnIsBounded) {
   // its centroid it met its bound after 1 mm, and the finger pushed both on
   // along the rail; the carrier's marks were hidden in a frame, so the end
   // speed was the world's (34%), and the child was free at 0.84.
-  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                              "/random-23-bounded-on-a-rail-3x-noise.json");
+  const scene::Scene s = TestData("random-23-bounded-on-a-rail-3x-noise.json");
   ExpectArcRight(Explore(s), "obj1");
 }
 
@@ -251,8 +256,7 @@ TEST(ExploreTest, ARailCarrierFollowedByItsOutlineNeitherTurnsNorSlidesAcrossIts
   // the outline's move only the part along the rail is kept: 2.2 mm off.
   // (The rest is the outline's error along the rail, which no constraint
   // removes: the box hides the cylinder from the top range image.)
-  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                              "/random-95-axis-on-a-covered-rail-3x-noise.json");
+  const scene::Scene s = TestData("random-95-axis-on-a-covered-rail-3x-noise.json");
   const Explored e = Explore(s);
   ExpectArcRight(e, "obj0");
   const testing::ArcScore* axis = nullptr;
@@ -274,16 +278,12 @@ TEST(ExploreTest, AFixedChildWhoseMarksHoppedInAFastTurnIsFoundAfreshAndFixed) {
   // (13 degrees, 1.5 mm off) made the box turn on its carrier: an axis at
   // 0.79. Its pattern, found afresh in the frame after the push, turned with
   // the carrier.
-  const scene::Scene s = scene::LoadSceneFile(
-      std::string(HV_TEST_DATA_DIR) + "/random-93-round-box-on-a-turning-carrier-3x-noise.json");
+  const scene::Scene s = TestData("random-93-round-box-on-a-turning-carrier-3x-noise.json");
   const Explored e = Explore(s);
   for (const char* id : {"obj2", "obj3"}) ExpectArcRight(e, id);
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
   // The push's outcome says so, with the marks it found.
-  bool said = false;
-  for (const auto& p : e.out.pushes)
-    said = said || p.outcome.find("found again by 3 of them") != std::string::npos;
-  EXPECT_TRUE(said);
+  EXPECT_TRUE(SomePushSays(e, "found again by 3 of them"));
 }
 
 TEST(ExploreTest, ABoxThatRodeOnTheOnePushedStandsOnIt) {
@@ -292,8 +292,7 @@ TEST(ExploreTest, ABoxThatRodeOnTheOnePushedStandsOnIt) {
   // it left in view of the lower one. Pushed, the lower box took it 40 mm
   // along as one rigid body; the box was called free at 1.00 on the floor.
   // It stands on the lower box, which is solid under it.
-  const scene::Scene s = scene::LoadSceneFile(
-      std::string(HV_TEST_DATA_DIR) + "/random-65-box-that-overhangs-the-box-it-stands-on.json");
+  const scene::Scene s = TestData("random-65-box-that-overhangs-the-box-it-stands-on.json");
   const Explored e = Explore(s);
   for (const char* id : {"obj4", "obj5"}) ExpectArcRight(e, id);
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
@@ -311,15 +310,11 @@ TEST(ExploreTest, ACarriersMarkThatTheScanGaveToItsChildStaysWithTheCarrier) {
   // 47 mm off their fit: the box was taken as two objects and then bounded
   // at 0.85. It is the cylinder's, as the first push shows (0.2 mm against
   // 10 mm).
-  const scene::Scene s = scene::LoadSceneFile(
-      std::string(HV_TEST_DATA_DIR) + "/random-53-carrier-mark-seen-under-its-childs-edge.json");
+  const scene::Scene s = TestData("random-53-carrier-mark-seen-under-its-childs-edge.json");
   const Explored e = Explore(s);
   for (const char* id : {"obj0", "obj1"}) ExpectArcRight(e, id);
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
-  bool said = false;
-  for (const auto& p : e.out.pushes)
-    said = said || p.outcome.find("stayed within") != std::string::npos;
-  EXPECT_TRUE(said);
+  EXPECT_TRUE(SomePushSays(e, "stayed within"));
 }
 
 TEST(ExploreTest, APinnedBoxWhoseOutlineMissedItsOneMarkIsAnAxis) {
@@ -329,8 +324,7 @@ TEST(ExploreTest, APinnedBoxWhoseOutlineMissedItsOneMarkIsAnAxis) {
   // the cylinder unknown. The cylinder's marks put that mark where it was
   // seen: they give its turn.
   const scene::Scene s =
-      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                           "/random-115-pinned-box-under-a-tall-cylinder-turned-a-quarter.json");
+      TestData("random-115-pinned-box-under-a-tall-cylinder-turned-a-quarter.json");
   const Explored e = Explore(s);
   for (const char* id : {"obj0", "obj1"}) ExpectArcRight(e, id);
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
@@ -340,8 +334,7 @@ TEST(ExploreTest, ABoundedBoxThatSlidAlongItsBoundOffTheFingersLineIsBounded) {
   // random-28: pushed back through its centroid, a bounded box stayed on the
   // finger's line (0.4 mm off it) but went off at 41 degrees at 46% of the
   // finger's speed, along its bound, and was called free at 0.86.
-  const scene::Scene s = scene::LoadSceneFile(
-      std::string(HV_TEST_DATA_DIR) + "/random-28-bounded-box-that-slid-along-its-bound.json");
+  const scene::Scene s = TestData("random-28-bounded-box-that-slid-along-its-bound.json");
   const Explored e = Explore(s);
   for (const char* id : {"obj0", "obj1", "obj2"}) ExpectArcRight(e, id);
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
@@ -352,15 +345,11 @@ TEST(ExploreTest, ABoxWhoseLowerPartTheScanGaveToTheSlabBesideItStandsOnTheFloor
   // the box's lower 17 mm to the slab and stood the rest on it; a push back
   // met the slab's side, and the box was bounded at 1.00 on its "carrier".
   // Where the first push took it from, the floor shows, not the slab's top.
-  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                              "/random-99-free-box-flush-beside-a-low-slab.json");
+  const scene::Scene s = TestData("random-99-free-box-flush-beside-a-low-slab.json");
   const Explored e = Explore(s);
   for (const char* id : {"obj0", "obj1"}) ExpectArcRight(e, id);
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
-  bool said = false;
-  for (const auto& p : e.out.pushes)
-    said = said || p.outcome.find("its lower part was not") != std::string::npos;
-  EXPECT_TRUE(said);
+  EXPECT_TRUE(SomePushSays(e, "its lower part was not"));
 }
 
 TEST(ExploreTest, APinnedChildOfARailIsAnAxisThoughOneOfTheRailsTwoMarksWasOff) {
@@ -372,8 +361,7 @@ TEST(ExploreTest, APinnedChildOfARailIsAnAxisThoughOneOfTheRailsTwoMarksWasOff) 
   // the floor does not turn: its marks' mean slide along it is its motion,
   // and their spread about it the child's extra noise.
   const scene::Scene s =
-      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                           "/random-76-box-pinned-on-a-rail-cylinder-it-overhangs-3x-noise.json");
+      TestData("random-76-box-pinned-on-a-rail-cylinder-it-overhangs-3x-noise.json");
   const Explored e = Explore(s);
   for (const char* id : {"obj3", "obj4"}) ExpectArcRight(e, id);
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
@@ -386,8 +374,7 @@ TEST(ExploreTest, APinnedBoxWhoseScannedCentroidMissedItsPinIsAnAxis) {
   // axis model's prior at the centroid lost to a free motion: the box stopped
   // turning, was called bounded, and a push through the centroid was blocked
   // (bounded at 0.99). The prior now sits at the steady pin.
-  const scene::Scene s = scene::LoadSceneFile(
-      std::string(HV_TEST_DATA_DIR) + "/random-117-pinned-box-under-a-wide-cylinder-3x-noise.json");
+  const scene::Scene s = TestData("random-117-pinned-box-under-a-wide-cylinder-3x-noise.json");
   const Explored e = Explore(s);
   ExpectArcRight(e, "obj0");
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
@@ -399,8 +386,7 @@ TEST(ExploreTest, ACarrierWhoseMarksWereLostIsFollowedByItsOutlineOnTheRetry) {
   // footprint. The retry was as blind, twice, and the arc stayed unknown.
   // After a push that lost the carrier's marks, the next one films its
   // outline too.
-  const scene::Scene s = scene::LoadSceneFile(
-      std::string(HV_TEST_DATA_DIR) + "/random-72-carrier-marks-hidden-under-its-child.json");
+  const scene::Scene s = TestData("random-72-carrier-marks-hidden-under-its-child.json");
   ExpectArcRight(Explore(s), "obj2");
 }
 
@@ -410,15 +396,11 @@ TEST(ExploreTest, MarksOfANeighbourThatTheScanGaveToATallerBoxGoBackToIt) {
   // along, and the taller box was split in two: a phantom object, fixed, and
   // two pushes spent on it. Put on the low box's top along the camera's
   // rays, those marks lie on it and moved with it: they are given back.
-  const scene::Scene s = scene::LoadSceneFile(
-      std::string(HV_TEST_DATA_DIR) + "/random-82-neighbours-marks-given-to-a-taller-box.json");
+  const scene::Scene s = TestData("random-82-neighbours-marks-given-to-a-taller-box.json");
   const Explored e = Explore(s);
   EXPECT_EQ(e.score.extra_nodes, 0);
   EXPECT_EQ(e.score.nodes, static_cast<int>(s.objects.size()));
-  bool given_back = false;
-  for (const auto& p : e.out.pushes)
-    given_back = given_back || p.outcome.find("marks moved with") != std::string::npos;
-  EXPECT_TRUE(given_back);
+  EXPECT_TRUE(SomePushSays(e, "marks moved with"));
   ExpectArcRight(e, "obj1");
   ExpectArcRight(e, "obj2");
 }
@@ -428,8 +410,7 @@ TEST(ExploreTest, TwoTouchingBoxesAreSplitThoughTheMarksOfTheOnePushedFarAreLess
   // and the other 8 mm; the far one's marks missed its own rigid motion by
   // 0.3 mm, which a 4-sigma gate for still marks refused, so the pair stayed
   // one object and the second box was never found.
-  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                              "/random-2-touching-boxes-one-pushed-far.json");
+  const scene::Scene s = TestData("random-2-touching-boxes-one-pushed-far.json");
   const Explored e = Explore(s);
   EXPECT_EQ(e.score.extra_nodes, 0);
   ExpectArcRight(e, "obj5");
@@ -440,15 +421,10 @@ TEST(ExploreTest, ABoundedChildThatSlidShortIsCheckedBackThroughItsCentroid) {
   // random-75: a bounded box on a fixed plate, whose top left room for only
   // a 10 mm push. It turned and slid 4.6 mm without a stop, and was called
   // free at 0.74. A push back through its centroid finds its bound.
-  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                              "/random-75-bounded-child-pushed-short.json");
+  const scene::Scene s = TestData("random-75-bounded-child-pushed-short.json");
   const Explored e = Explore(s);
   ExpectArcRight(e, "obj2");
-  bool checked = false;
-  for (const auto& p : e.out.pushes)
-    checked = checked ||
-              p.outcome.find("a push back through its centroid checks it") != std::string::npos;
-  EXPECT_TRUE(checked);
+  EXPECT_TRUE(SomePushSays(e, "a push back through its centroid checks it"));
 }
 
 TEST(ExploreTest, AStackSeenAsOneIsSplitWhenAPushLeavesItsLowerLayerBehind) {
@@ -456,15 +432,11 @@ TEST(ExploreTest, AStackSeenAsOneIsSplitWhenAPushLeavesItsLowerLayerBehind) {
   // no step shows, and the scan saw one object; its marks are the top
   // disc's. A push slid the top disc 12 mm along its rail, and the top range
   // image showed the fixed disc's top where the object had been.
-  const scene::Scene s =
-      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/random-49-stack-of-two-discs.json");
+  const scene::Scene s = TestData("random-49-stack-of-two-discs.json");
   const Explored e = Explore(s);
   ExpectArcRight(e, "obj2");
   ExpectArcRight(e, "obj3");
-  bool left = false;
-  for (const auto& p : e.out.pushes)
-    left = left || p.outcome.find("it left a layer behind") != std::string::npos;
-  EXPECT_TRUE(left);
+  EXPECT_TRUE(SomePushSays(e, "it left a layer behind"));
 }
 
 TEST(ExploreTest, AChildThatSlidATenthOfAMillimetreAlongOneLineBothWaysIsHeld) {
@@ -473,8 +445,7 @@ TEST(ExploreTest, AChildThatSlidATenthOfAMillimetreAlongOneLineBothWaysIsHeld) {
   // fitted that noise best. It was slid along the rail twice the same way,
   // and left unknown ("a rail at its end, or held"). Slid back the other
   // way, still 0.1 mm: held, so fixed.
-  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                              "/random-91-fixed-on-an-axis-carrier-3x-noise.json");
+  const scene::Scene s = TestData("random-91-fixed-on-an-axis-carrier-3x-noise.json");
   ExpectArcRight(Explore(s), "obj3");
 }
 
@@ -486,19 +457,12 @@ TEST(ExploreTest, ACoveredCylinderOnItsAxisIsSeenToTurnByTheBoxFixedOnIt) {
   // box, pushed, turned both, so it seemed to move on its carrier (bounded).
   // The box's marks now stand for the cylinder's motion, and a child that
   // turns about its carrier's known axis turns with it.
-  const scene::Scene s =
-      scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                           "/random-80-fixed-box-on-a-covered-axis-cylinder-3x-noise.json");
+  const scene::Scene s = TestData("random-80-fixed-box-on-a-covered-axis-cylinder-3x-noise.json");
   const Explored e = Explore(s);
   ExpectArcRight(e, "obj1");
   ExpectArcRight(e, "obj2");
-  bool rode = false, turned_with = false;
-  for (const auto& p : e.out.pushes) {
-    rode = rode || p.outcome.find("marks, which rode on it") != std::string::npos;
-    turned_with = turned_with || p.outcome.find("taken as its carrier's turn") != std::string::npos;
-  }
-  EXPECT_TRUE(rode);
-  EXPECT_TRUE(turned_with);
+  EXPECT_TRUE(SomePushSays(e, "marks, which rode on it"));
+  EXPECT_TRUE(SomePushSays(e, "taken as its carrier's turn"));
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
 }
 
@@ -508,8 +472,7 @@ TEST(ExploreTest, UnderOccludedMarksALowBoxFlushAgainstATallerOneFollowsItsOwnOu
   // taller box's sides, which stand in its height band, and both nodes ended
   // 30 and 46 mm from their objects (no node matched either). Points on a
   // neighbour's footprint are now the neighbour's.
-  scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                        "/random-3-low-box-flush-against-a-taller-one.json");
+  scene::Scene s = TestData("random-3-low-box-flush-against-a-taller-one.json");
   s.devices.faults.occluded_marks = 0.5;
   const Explored e = Explore(s);
   EXPECT_EQ(e.score.extra_nodes, 0);
@@ -523,8 +486,7 @@ TEST(ExploreTest, AnEndSpeedIsNotMeasuredOnFramesTheTrackerCoastedThrough) {
   // again only after it. Its path over the push was a prediction that had
   // never seen it move, still, so the push ended at 0% of the finger's speed:
   // a stop, bounded at 1.00. Coasted frames now give no end speed.
-  scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                        "/random-96-free-box-whose-marks-are-hidden-3x-noise.json");
+  scene::Scene s = TestData("random-96-free-box-whose-marks-are-hidden-3x-noise.json");
   s.devices.faults.occluded_marks = 0.5;
   const Explored e = Explore(s);
   ExpectArcRight(e, "obj1");
@@ -536,8 +498,7 @@ TEST(ExploreTest, AFingerThatMissedTriesAgainThroughTheCentroid) {
   // footprint with a corner outside the real cylinder, and the push with the
   // largest moment aimed there: the finger touched nothing, twice, and the
   // arc stayed unknown. The retry now goes through the centroid.
-  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                              "/random-26-missed-cylinder-3x-noise.json");
+  const scene::Scene s = TestData("random-26-missed-cylinder-3x-noise.json");
   ExpectArcRight(Explore(s), "obj1");
 }
 
@@ -547,8 +508,7 @@ TEST(ExploreTest, ACarrierThatSlidUnderItsChildIsNotTakenAsStill) {
   // right under it. The top range images around the carrier, all floor, did
   // not change, so it was "still", and the child's turn about a point that
   // moved was called bounded at 1.00. Only the carrier's own returns tell.
-  const scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) +
-                                              "/random-32-carrier-slides-under-its-child.json");
+  const scene::Scene s = TestData("random-32-carrier-slides-under-its-child.json");
   const Explored e = Explore(s);
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
   for (const auto& a : e.score.arcs) {
@@ -614,7 +574,7 @@ TEST(ExploreTest, AFingerWithNoGripGivesNoConfidentWrongClass) {
                            "random-25-nearly-round-pinned-cylinder.json",
                            "random-111-child-of-a-carrier-taken-for-a-rail-3x-noise.json",
                            "random-26-free-box-a-finger-with-no-grip-grazed-3x-noise.json"}) {
-    scene::Scene s = scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/" + file);
+    scene::Scene s = TestData(file);
     s.devices.faults.slipping_finger = true;
     const Explored e = Explore(s);
     EXPECT_EQ(e.score.ConfidentlyWrong(), 0) << file;
