@@ -160,6 +160,12 @@ constexpr double kRiderPivotM = 0.002;
 constexpr double kTurnByMarksM = 0.001;
 constexpr double kTurnByMarksMaxRad = M_PI / 3;
 
+// A round carrier's outline centre that went at least this far, within this
+// (or three of the outline's sigmas) of where its turning child's motion takes
+// it, moved with the child.
+constexpr double kMovedAsOneFarM = 0.003;
+constexpr double kMovedAsOneM = 0.001;
+
 // Below this the direction a centroid went is the marks' noise.
 constexpr double kMinHeadingMotionM = 0.0003;
 
@@ -910,7 +916,7 @@ struct Exploration::Impl {
     if (top_before) {
       auto top_after = d.range_sensor.Capture(top_view);
       if (top_after.ok()) top_after_image = *top_after.value;
-      auto by_outline = [&](const std::string& id) {
+      auto by_outline = [&](const std::string& id, const std::vector<Motion2>& starts = {}) {
         const model::Node* n = m.FindNode(id);
         if (!top_after.ok()) {
           outline_error[id] = "no top range image after the push (" + top_after.error + ")";
@@ -933,7 +939,7 @@ struct Exploration::Impl {
           marks.emplace_back(it->second.before[0], it->second.after[0]);
         auto t = track::TrackOutline(*top_before, *top_after.value, n->footprint, n->bbox_min.z(),
                                      n->top_height, learn::IsRound(n->footprint), kOutline, others,
-                                     marks);
+                                     marks, starts);
         if (!t.ok()) {
           outline_error[id] = t.error;
           return;
@@ -999,11 +1005,21 @@ struct Exploration::Impl {
         if (top_after.ok() && StayedStill(*top_before, *top_after.value, m, parent)) {
           seen[parent].motion = Motion2{};
         } else {
-          by_outline(parent);
+          // (It may have gone with its child, as one fixed on it does: the
+          // child's motion from its marks. One from the child's own outline
+          // carries that fit's error, and no turn where the child is round.)
+          std::vector<Motion2> starts;
+          if (const auto cs = seen.find(target);
+              cs != seen.end() && cs->second.motion && !outline_sigma.count(target))
+            starts.push_back(*cs->second.motion);
+          by_outline(parent, starts);
           turn_by_marks(parent);
           // Only its child moved it, by friction: an outline that went
           // farther (the child uncovered more of it, and the fit slid with
-          // what came into view) is not the carrier's motion.
+          // what came into view) is not the carrier's motion. As far as the
+          // child's motion takes the carrier's centre is not farther (random-88
+          // at 3x: a disc under a box fixed on it, turned with it, went
+          // 17 mm, the box's centroid 13 mm).
           const Seen& ps = seen[parent];
           const Seen& cs = seen[target];
           const model::Node* pn = m.FindNode(parent);
@@ -1011,7 +1027,8 @@ struct Exploration::Impl {
             const Eigen::Vector2d pc = pn->centroid.head<2>();
             const Eigen::Vector2d cc = target_node->centroid.head<2>();
             const double carrier_went = (motion::Apply(*ps.motion, pc) - pc).norm();
-            const double child_went = (motion::Apply(*cs.motion, cc) - cc).norm();
+            const double child_went = std::max((motion::Apply(*cs.motion, cc) - cc).norm(),
+                                               (motion::Apply(*cs.motion, pc) - pc).norm());
             if (carrier_went > child_went + kCarrierOutrunsChildM) {
               seen.erase(parent);
               outline_sigma.erase(parent);
@@ -1136,6 +1153,29 @@ struct Exploration::Impl {
             par_motion->t = along;
             carrier_turn_assumed = false;
             if (!by_outline) carrier_rail_sigma = spread;
+          }
+        }
+      }
+      // A round carrier whose outline's centre went where the child's motion
+      // takes it, some way off, turned with the child: they moved as one
+      // (random-88: a box fixed on a free disc it covers, pushed with a
+      // moment, turned both 40 degrees; taken as the disc not turning, the
+      // box slid 4 mm on it and was bounded). The other reading, a child
+      // pinned right over the carrier's centre on a carrier that slid without
+      // turning, has a freedom more.
+      if (carrier_turn_assumed && cs.motion && std::abs(cs.motion->theta) >= kRiderMinTurnRad) {
+        const model::Node* pn = m.FindNode(par);
+        const auto sg = outline_sigma.find(par);
+        if (pn && sg != outline_sigma.end()) {
+          const Eigen::Vector2d pc = pn->centroid.head<2>();
+          const Eigen::Vector2d went = motion::Apply(*par_motion, pc);
+          if ((went - pc).norm() >= kMovedAsOneFarM &&
+              (motion::Apply(*cs.motion, pc) - went).norm() <=
+                  std::max(kMovedAsOneM, 3 * sg->second)) {
+            par_motion = *cs.motion;
+            carrier_turn_assumed = false;
+            mark_notes.push_back(par + "'s round outline went where " + id +
+                                 "'s motion takes it: taken as turned with it");
           }
         }
       }

@@ -130,7 +130,8 @@ Result<OutlineMotion> TrackOutline(
     const RangeImage& before, const RangeImage& after, const Polygon2& footprint,
     double base_height_m, double top_height_m, bool round, const OutlineOptions& o,
     const std::vector<Polygon2>& neighbours,
-    const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& marks) {
+    const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& marks,
+    const std::vector<model::Motion2>& starts) {
   using R = Result<OutlineMotion>;
   const Points src = OutlinePoints(before, footprint, 0.004, base_height_m, top_height_m, o);
   // After the push, what stands on a neighbour's footprint is the
@@ -159,6 +160,14 @@ Result<OutlineMotion> TrackOutline(
       start.t = c + t0 - Eigen::Rotation2Dd(start.theta) * c;  // turn about the outline's mean
       fits.push_back(Icp(src, dst, start, !round, cutoff));
     }
+  }
+  for (model::Motion2 start : starts) {
+    if (round) {  // a round body's turn is not fitted: where its centre went
+      const Eigen::Vector2d c = PolygonCentroid(footprint);
+      start.t = motion::Apply(start, c) - c;
+      start.theta = 0;
+    }
+    fits.push_back(Icp(src, dst, start, !round, cutoff));
   }
   double best = std::numeric_limits<double>::infinity();
   for (const auto& f : fits) best = std::min(best, f.score);

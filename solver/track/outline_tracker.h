@@ -65,11 +65,15 @@ std::vector<Eigen::Vector2d> OutlinePoints(const RangeImage& image, const Polygo
 /// them where they were seen is taken over one that does not (an outline
 /// half hidden under a child fits a small turn about as well as a quarter
 /// turn); where none does, the fit stands and `mark_miss_m` says by how much
-/// it misses them (a lone mark may have been taken for another).
+/// it misses them (a lone mark may have been taken for another). `starts`:
+/// motions the body may have made (a carrier may have gone with the child
+/// pushed on it), where the fit starts too, besides none and the outlines'
+/// shift at turns 15 degrees apart.
 Result<OutlineMotion> TrackOutline(
     const RangeImage& before, const RangeImage& after, const Polygon2& footprint,
     double base_height_m, double top_height_m, bool round, const OutlineOptions& options = {},
     const std::vector<Polygon2>& neighbours = {},
-    const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& marks = {});
+    const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& marks = {},
+    const std::vector<model::Motion2>& starts = {});
 
 }  // namespace hv::track

@@ -330,6 +330,19 @@ TEST(ExploreTest, APinnedBoxWhoseOutlineMissedItsOneMarkIsAnAxis) {
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
 }
 
+TEST(ExploreTest, ABoxFixedOnADiscItCoversTurnsTheDiscWithIt) {
+  // random-88: a box fixed on a free disc that it covers but for a rim.
+  // Pushed with a moment, both turned 40 degrees; the rim's outline fitted
+  // neither from no motion nor from the outlines' shift, and the box was
+  // unknown ("its parent's motion was not seen"). Started from the box's
+  // motion the fit finds the disc, whose centre went where that motion takes
+  // it: it turned with the box, on which the box did not move.
+  const Explored e = Explore(TestData("random-88-box-fixed-on-a-disc-it-covers.json"));
+  for (const char* id : {"obj4", "obj5"}) ExpectArcRight(e, id);
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  EXPECT_TRUE(SomePushSays(e, "taken as turned with it"));
+}
+
 TEST(ExploreTest, ABoundedBoxThatSlidAlongItsBoundOffTheFingersLineIsBounded) {
   // random-28: pushed back through its centroid, a bounded box stayed on the
   // finger's line (0.4 mm off it) but went off at 41 degrees at 46% of the

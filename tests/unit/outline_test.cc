@@ -226,6 +226,53 @@ TEST(OutlineTest, ARoundBodyGivesItsShiftButNoTurnAndNothingThereIsAnError) {
   EXPECT_NE(none.error.find("range pixels"), std::string::npos) << none.error;
 }
 
+TEST(OutlineTest, AFitStartedWhereTheChildWentFindsTheDiscAndAWrongStartChangesNothing) {
+  // random-88: a box fixed on a free disc it covers but for a rim, pushed
+  // with a moment, turned both 40 degrees; the disc's rim went 14 mm. In the
+  // scene the fits from no motion and from the outlines' shift did not fit
+  // (17 of 93 pixels within 3 mm); the child's motion is a start as well. A
+  // start is only a start: one 20 mm off, or none at all, finds the same.
+  auto stack = [](const scene::Pose2& p, std::int64_t seed) {
+    scene::Scene s;
+    s.name = "stack";
+    scene::SceneObject disc;
+    disc.id = "disc";
+    disc.shape = scene::Shape::Cylinder(0.0302, 0.026);
+    disc.pose = p;
+    disc.mass = 0.13;
+    scene::SceneObject box;
+    box.id = "box";
+    box.on = "disc";
+    box.shape = scene::Shape::Box(0.0498, 0.0546, 0.0146);
+    const Eigen::Vector2d off = Eigen::Rotation2Dd(p.yaw) * Eigen::Vector2d(0.008, 0.0);
+    box.pose = {p.x + off.x(), p.y + off.y(), p.yaw + 0.18};
+    box.mass = 0.064;
+    s.objects = {disc, box};
+    s.seed = seed;
+    return s;
+  };
+  const scene::Pose2 from{-0.230, 0.151, -2.89}, to{-0.2443, 0.1553, -2.89 - 0.71};
+  model::Motion2 truth;
+  truth.theta = to.yaw - from.yaw;
+  truth.t = Eigen::Vector2d(to.x, to.y) -
+            Eigen::Rotation2Dd(truth.theta) * Eigen::Vector2d(from.x, from.y);
+  model::Motion2 astray = truth;
+  astray.t += Eigen::Vector2d(0.02, 0.0);
+  Polygon2 fp;
+  for (int k = 0; k < 16; ++k)
+    fp.push_back(
+        {from.x + 0.0302 * std::cos(k * M_PI / 8), from.y + 0.0302 * std::sin(k * M_PI / 8)});
+  const RangeImage before = TopImage(stack(from, 1)), after = TopImage(stack(to, 2));
+  const Eigen::Vector2d shift(to.x - from.x, to.y - from.y);
+  for (const auto& starts : {std::vector<model::Motion2>{}, std::vector<model::Motion2>{truth},
+                             std::vector<model::Motion2>{astray}}) {
+    auto m = TrackOutline(before, after, fp, 0.0, 0.026, /*round=*/true, {}, {}, {}, starts);
+    ASSERT_TRUE(m.ok()) << m.error;
+    EXPECT_DOUBLE_EQ(m.value->motion.theta, 0.0);  // round: its centre's shift only
+    EXPECT_LT((m.value->motion.t - shift).norm(), kPointToleranceM) << starts.size();
+  }
+}
+
 // A stack the scan took for one object, after a push moved its top layer:
 // where the object was and no longer is, the top range image shows the lower
 // layer's top, not the floor. One box as tall as the two, moved as far,
