@@ -64,6 +64,22 @@ scene::Scene OneBox(double sx, double sy, double h, const scene::Pose2& pose, st
   return s;
 }
 
+scene::Scene OneDisc(double radius, double h, const scene::Pose2& pose, std::int64_t seed) {
+  scene::Scene s = OneBox(0, 0, 0, pose, seed);
+  s.objects[0].id = "disc";
+  s.objects[0].shape = scene::Shape::Cylinder(radius, h);
+  s.objects[0].mass = 0.2;
+  return s;
+}
+
+// A disc's footprint as the scan gives it: 16 points on its rim.
+Polygon2 DiscFootprint(const scene::Pose2& at, double radius) {
+  Polygon2 fp;
+  for (int k = 0; k < 16; ++k)
+    fp.push_back({at.x + radius * std::cos(k * M_PI / 8), at.y + radius * std::sin(k * M_PI / 8)});
+  return fp;
+}
+
 TEST(OutlineTest, ARandomlyMovedBoxIsFoundWhereItWent) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -197,22 +213,9 @@ TEST(OutlineTest, ACarrierWhoseTopIsHiddenGetsNoWrongMotion) {
 }
 
 TEST(OutlineTest, ARoundBodyGivesItsShiftButNoTurnAndNothingThereIsAnError) {
-  auto disk = [](const scene::Pose2& p, std::int64_t seed) {
-    scene::Scene s;
-    s.name = "disk";
-    scene::SceneObject o;
-    o.id = "disk";
-    o.shape = scene::Shape::Cylinder(0.04, 0.03);
-    o.pose = p;
-    o.mass = 0.2;
-    s.objects = {o};
-    s.seed = seed;
-    return s;
-  };
+  auto disk = [](const scene::Pose2& p, std::int64_t seed) { return OneDisc(0.04, 0.03, p, seed); };
   const scene::Pose2 from{0.05, -0.05, 0.0}, to{0.08, -0.04, 0.7};
-  Polygon2 fp;
-  for (int k = 0; k < 16; ++k)
-    fp.push_back({from.x + 0.04 * std::cos(k * M_PI / 8), from.y + 0.04 * std::sin(k * M_PI / 8)});
+  const Polygon2 fp = DiscFootprint(from, 0.04);
   auto m =
       TrackOutline(TopImage(disk(from, 1)), TopImage(disk(to, 2)), fp, 0.0, 0.03, /*round=*/true);
   ASSERT_TRUE(m.ok()) << m.error;
@@ -233,13 +236,7 @@ TEST(OutlineTest, AFitStartedWhereTheChildWentFindsTheDiscAndAWrongStartChangesN
   // (17 of 93 pixels within 3 mm); the child's motion is a start as well. A
   // start is only a start: one 20 mm off, or none at all, finds the same.
   auto stack = [](const scene::Pose2& p, std::int64_t seed) {
-    scene::Scene s;
-    s.name = "stack";
-    scene::SceneObject disc;
-    disc.id = "disc";
-    disc.shape = scene::Shape::Cylinder(0.0302, 0.026);
-    disc.pose = p;
-    disc.mass = 0.13;
+    scene::Scene s = OneDisc(0.0302, 0.026, p, seed);
     scene::SceneObject box;
     box.id = "box";
     box.on = "disc";
@@ -247,8 +244,7 @@ TEST(OutlineTest, AFitStartedWhereTheChildWentFindsTheDiscAndAWrongStartChangesN
     const Eigen::Vector2d off = Eigen::Rotation2Dd(p.yaw) * Eigen::Vector2d(0.008, 0.0);
     box.pose = {p.x + off.x(), p.y + off.y(), p.yaw + 0.18};
     box.mass = 0.064;
-    s.objects = {disc, box};
-    s.seed = seed;
+    s.objects.push_back(box);
     return s;
   };
   const scene::Pose2 from{-0.230, 0.151, -2.89}, to{-0.2443, 0.1553, -2.89 - 0.71};
@@ -258,10 +254,7 @@ TEST(OutlineTest, AFitStartedWhereTheChildWentFindsTheDiscAndAWrongStartChangesN
             Eigen::Rotation2Dd(truth.theta) * Eigen::Vector2d(from.x, from.y);
   model::Motion2 astray = truth;
   astray.t += Eigen::Vector2d(0.02, 0.0);
-  Polygon2 fp;
-  for (int k = 0; k < 16; ++k)
-    fp.push_back(
-        {from.x + 0.0302 * std::cos(k * M_PI / 8), from.y + 0.0302 * std::sin(k * M_PI / 8)});
+  const Polygon2 fp = DiscFootprint(from, 0.0302);
   const RangeImage before = TopImage(stack(from, 1)), after = TopImage(stack(to, 2));
   const Eigen::Vector2d shift(to.x - from.x, to.y - from.y);
   for (const auto& starts : {std::vector<model::Motion2>{}, std::vector<model::Motion2>{truth},
