@@ -311,6 +311,9 @@ constexpr double kRailCarrierSpreadM = 0.001;
 constexpr double kStillCarrierM = 0.001;
 constexpr double kStillCarrierRad = 0.01;
 constexpr double kFloorUnderShare = 0.7;
+// A neighbour whose centroid lies within this cosine of a push through the
+// centroid is in its way.
+constexpr double kNeighbourAheadCos = 0.5;
 // A child whose corners lie this near its carrier's outline reaches it.
 constexpr double kOnOutlineM = 0.003;
 
@@ -1314,10 +1317,16 @@ struct Exploration::Impl {
                                      : other.footprint;
           // The force limit stops it only against a neighbour ahead: one it
           // stood flush against and was pushed away from is still as near.
-          // A slowdown may be a turn into a neighbour beside it.
+          // A slowdown may be a turn into a neighbour beside it, but a push
+          // through the centroid does not turn it: only one ahead, within
+          // 60 degrees of the push, stops that (random-109: a bounded box
+          // pressed at 15 N against its bound, a free box flush beside it).
           const Eigen::Vector2d ahead = PolygonCentroid(there) - PolygonCentroid(moved);
-          if ((!obs.blocked || ahead.dot(ev.direction) > 0) &&
-              decompose::ConvexDistance(moved, there) < o.neighbour_contact_m) {
+          const bool in_the_way =
+              obs.through_centroid
+                  ? ahead.norm() > 0 && ahead.normalized().dot(ev.direction) > kNeighbourAheadCos
+                  : !obs.blocked || ahead.dot(ev.direction) > 0;
+          if (in_the_way && decompose::ConvexDistance(moved, there) < o.neighbour_contact_m) {
             if (other_side) {
               as.bounded_by = other.id;
             } else {

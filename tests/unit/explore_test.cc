@@ -162,6 +162,20 @@ TEST(ExploreTest, ABoundedBoxPushedAwayFromItsFlushNeighbourIsBounded) {
   EXPECT_NE(arc->constraint.reason->find("is where"), std::string::npos) << *arc->constraint.reason;
 }
 
+TEST(ExploreTest, ABoundedBoxPressedAgainstItsBoundBesideAFreeOneIsBounded) {
+  // random-109: a bounded box flush beside a free one. Pushed back through
+  // its centroid, it was pressed against its bound (15.5 N, 13 times the
+  // force that slid it, short of the force limit); the free box beside it,
+  // its centroid square to the push, was taken as what stopped it, and the
+  // bounded box was free at 0.82. A push through the centroid does not turn
+  // a body into a neighbour beside it: only one ahead stops it.
+  const Explored e =
+      Explore(TestData("random-109-bounded-box-pressed-at-its-bound-beside-a-free-one.json"));
+  ExpectEveryArcRight(e);
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  EXPECT_TRUE(SomePushSays(e, "pressed against a bound"));
+}
+
 TEST(ExploreTest, ABoundedBoxThatSlidAsideAtItsStopIsBounded) {
   // random-54: a bounded box stands flush beside a free box that was pushed
   // (and settled free) before it. Pushed at its largest moment, it met its
