@@ -1163,18 +1163,25 @@ struct Exploration::Impl {
       // takes it, some way off, turned with the child: they moved as one
       // (random-88: a box fixed on a free disc it covers, pushed with a
       // moment, turned both 40 degrees; taken as the disc not turning, the
-      // box slid 4 mm on it and was bounded). The other reading, a child
-      // pinned right over the carrier's centre on a carrier that slid without
-      // turning, has a freedom more.
+      // box slid 4 mm on it and was bounded). Only where the other reading,
+      // the child turning on a pin at its own centre while the carrier slid
+      // without turning, puts the carrier's centre elsewhere: the two differ
+      // by 2 d sin(turn / 2), d the child's centroid's distance from the
+      // carrier's centre (the desk's cup, pinned at its saucer's centre,
+      // turned and the saucer's outline followed either way: it was fixed at
+      // 0.50 under occluded marks).
       if (carrier_turn_assumed && cs.motion && std::abs(cs.motion->theta) >= kRiderMinTurnRad) {
         const model::Node* pn = m.FindNode(par);
+        const model::Node* cn = m.FindNode(id);
         const auto sg = outline_sigma.find(par);
-        if (pn && sg != outline_sigma.end()) {
-          const Eigen::Vector2d pc = pn->centroid.head<2>();
+        if (pn && cn && sg != outline_sigma.end()) {
+          const Eigen::Vector2d pc = pn->centroid.head<2>(), cc = cn->centroid.head<2>();
           const Eigen::Vector2d went = motion::Apply(*par_motion, pc);
-          if ((went - pc).norm() >= kMovedAsOneFarM &&
-              (motion::Apply(*cs.motion, pc) - went).norm() <=
-                  std::max(kMovedAsOneM, 3 * sg->second)) {
+          const Eigen::Vector2d as_one = motion::Apply(*cs.motion, pc);
+          const Eigen::Vector2d pinned = pc + (motion::Apply(*cs.motion, cc) - cc);
+          const double tolerance = std::max(kMovedAsOneM, 3 * sg->second);
+          if ((went - pc).norm() >= kMovedAsOneFarM && (as_one - went).norm() <= tolerance &&
+              (pinned - went).norm() > 2 * tolerance) {
             par_motion = *cs.motion;
             carrier_turn_assumed = false;
             mark_notes.push_back(par + "'s round outline went where " + id +

@@ -357,6 +357,24 @@ TEST(ExploreTest, ABoxFixedOnADiscItCoversTurnsTheDiscWithIt) {
   EXPECT_TRUE(SomePushSays(e, "taken as turned with it"));
 }
 
+TEST(ExploreTest, ACupPinnedAtItsSaucersCentreDoesNotTurnTheSaucerWithIt) {
+  // The desk at 3x noise with half the marks hidden: the saucer shows no mark
+  // and the cup, pinned at the saucer's centre, turned under the finger. The
+  // saucer's round outline went where the cup's motion takes its centre, as
+  // it would had the two turned as one; but a cup turning on its pin over a
+  // saucer that slid puts it there too. Taken as one, the cup was fixed at
+  // 0.50; the two readings agree, and the saucer's turn stays unseen.
+  if (!fs::exists(fs::path(HV_SHARED_DIR) / "scenes")) GTEST_SKIP() << "no ../shared/scenes";
+  scene::Scene s = Reference("desk");
+  s.devices.range_sensor.noise_m *= 3;
+  s.devices.camera.noise_dn *= 3;
+  s.devices.faults.occluded_marks = 0.5;
+  const Explored e = Explore(s);
+  ExpectArcRight(e, "cup");
+  EXPECT_FALSE(SomePushSays(e, "taken as turned with it"));
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+}
+
 TEST(ExploreTest, ABoundedBoxThatSlidAlongItsBoundOffTheFingersLineIsBounded) {
   // random-28: pushed back through its centroid, a bounded box stayed on the
   // finger's line (0.4 mm off it) but went off at 41 degrees at 46% of the
