@@ -1075,29 +1075,31 @@ struct Exploration::Impl {
       // marks, 4 to 20 mm off): only a child that agrees with it overrules.
       const auto lone = lone_mark_missed.find(target);
       const bool by_lone_mark_possible = lone != lone_mark_missed.end();
-      for (const auto& child : m.nodes) {
-        if (!take_rider && !by_lone_mark_possible) break;  // neither rule applies
-        const model::Arc* ca = m.SupportOf(child.id);
-        const auto cs = seen.find(child.id);
-        if (!ca || ca->parent != target || cs == seen.end() || !cs->second.motion ||
-            cs->second.before.size() < 2)
-          continue;
-        const bool by_lone_mark =
-            by_lone_mark_possible &&
-            (motion::Apply(*cs->second.motion, lone->second.first) - lone->second.second).norm() <=
-                kOutline.mark_agree_m;
-        if (!take_rider && !by_lone_mark) continue;
-        if (!by_lone_mark && outline_motion &&
-            (motion::Apply(*cs->second.motion, c) - motion::Apply(*outline_motion, c)).norm() >
-                allowed)
-          continue;
-        seen[target] = cs->second;  // (outline_motion is not used after this)
-        outline_sigma.erase(target);
-        outline_turn_unknown.erase(target);
-        outline_error.erase(target);
-        mark_notes.push_back("its motion is that of " + child.id + "'s marks, which rode on it");
-        rider = child.id;
-        break;
+      // A child is looked for only where one of the two rules can apply.
+      if (take_rider || by_lone_mark_possible) {
+        for (const auto& child : m.nodes) {
+          const model::Arc* ca = m.SupportOf(child.id);
+          const auto cs = seen.find(child.id);
+          if (!ca || ca->parent != target || cs == seen.end() || !cs->second.motion ||
+              cs->second.before.size() < 2)
+            continue;
+          const bool by_lone_mark =
+              by_lone_mark_possible &&
+              (motion::Apply(*cs->second.motion, lone->second.first) - lone->second.second)
+                      .norm() <= kOutline.mark_agree_m;
+          if (!take_rider && !by_lone_mark) continue;
+          if (!by_lone_mark && outline_motion &&
+              (motion::Apply(*cs->second.motion, c) - motion::Apply(*outline_motion, c)).norm() >
+                  allowed)
+            continue;
+          seen[target] = cs->second;  // (outline_motion is not used after this)
+          outline_sigma.erase(target);
+          outline_turn_unknown.erase(target);
+          outline_error.erase(target);
+          mark_notes.push_back("its motion is that of " + child.id + "'s marks, which rode on it");
+          rider = child.id;
+          break;
+        }
       }
     }
 

@@ -47,6 +47,14 @@ const testing::ArcScore* ExpectArcRight(const Explored& e, const std::string& tr
   return nullptr;
 }
 
+// Expects the arcs of `truth_ids` right, and no arc of the scene
+// confidently wrong.
+void ExpectRightAndNoneConfidentlyWrong(const Explored& e,
+                                        std::initializer_list<const char*> truth_ids) {
+  for (const char* id : truth_ids) ExpectArcRight(e, id);
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+}
+
 // A scene kept in tests/data, as hveval random-scene made it.
 scene::Scene TestData(const std::string& file) {
   return scene::LoadSceneFile(std::string(HV_TEST_DATA_DIR) + "/" + file);
@@ -294,8 +302,7 @@ TEST(ExploreTest, AFixedChildWhoseMarksHoppedInAFastTurnIsFoundAfreshAndFixed) {
   // the carrier.
   const scene::Scene s = TestData("random-93-round-box-on-a-turning-carrier-3x-noise.json");
   const Explored e = Explore(s);
-  for (const char* id : {"obj2", "obj3"}) ExpectArcRight(e, id);
-  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  ExpectRightAndNoneConfidentlyWrong(e, {"obj2", "obj3"});
   // The push's outcome says so, with the marks it found.
   EXPECT_TRUE(SomePushSays(e, "found again by 3 of them"));
 }
@@ -308,8 +315,7 @@ TEST(ExploreTest, ABoxThatRodeOnTheOnePushedStandsOnIt) {
   // It stands on the lower box, which is solid under it.
   const scene::Scene s = TestData("random-65-box-that-overhangs-the-box-it-stands-on.json");
   const Explored e = Explore(s);
-  for (const char* id : {"obj4", "obj5"}) ExpectArcRight(e, id);
-  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  ExpectRightAndNoneConfidentlyWrong(e, {"obj4", "obj5"});
   bool said = false;
   for (const auto& p : e.out.pushes)
     said =
@@ -326,8 +332,7 @@ TEST(ExploreTest, ACarriersMarkThatTheScanGaveToItsChildStaysWithTheCarrier) {
   // 10 mm).
   const scene::Scene s = TestData("random-53-carrier-mark-seen-under-its-childs-edge.json");
   const Explored e = Explore(s);
-  for (const char* id : {"obj0", "obj1"}) ExpectArcRight(e, id);
-  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  ExpectRightAndNoneConfidentlyWrong(e, {"obj0", "obj1"});
   EXPECT_TRUE(SomePushSays(e, "stayed within"));
 }
 
@@ -340,8 +345,7 @@ TEST(ExploreTest, APinnedBoxWhoseOutlineMissedItsOneMarkIsAnAxis) {
   const scene::Scene s =
       TestData("random-115-pinned-box-under-a-tall-cylinder-turned-a-quarter.json");
   const Explored e = Explore(s);
-  for (const char* id : {"obj0", "obj1"}) ExpectArcRight(e, id);
-  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  ExpectRightAndNoneConfidentlyWrong(e, {"obj0", "obj1"});
 }
 
 TEST(ExploreTest, ABoxFixedOnADiscItCoversTurnsTheDiscWithIt) {
@@ -352,8 +356,7 @@ TEST(ExploreTest, ABoxFixedOnADiscItCoversTurnsTheDiscWithIt) {
   // motion the fit finds the disc, whose centre went where that motion takes
   // it: it turned with the box, on which the box did not move.
   const Explored e = Explore(TestData("random-88-box-fixed-on-a-disc-it-covers.json"));
-  for (const char* id : {"obj4", "obj5"}) ExpectArcRight(e, id);
-  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  ExpectRightAndNoneConfidentlyWrong(e, {"obj4", "obj5"});
   EXPECT_TRUE(SomePushSays(e, "taken as turned with it"));
 }
 
@@ -381,8 +384,7 @@ TEST(ExploreTest, ABoundedBoxThatSlidAlongItsBoundOffTheFingersLineIsBounded) {
   // finger's speed, along its bound, and was called free at 0.86.
   const scene::Scene s = TestData("random-28-bounded-box-that-slid-along-its-bound.json");
   const Explored e = Explore(s);
-  for (const char* id : {"obj0", "obj1", "obj2"}) ExpectArcRight(e, id);
-  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  ExpectRightAndNoneConfidentlyWrong(e, {"obj0", "obj1", "obj2"});
 }
 
 TEST(ExploreTest, ABoxWhoseLowerPartTheScanGaveToTheSlabBesideItStandsOnTheFloor) {
@@ -392,8 +394,7 @@ TEST(ExploreTest, ABoxWhoseLowerPartTheScanGaveToTheSlabBesideItStandsOnTheFloor
   // Where the first push took it from, the floor shows, not the slab's top.
   const scene::Scene s = TestData("random-99-free-box-flush-beside-a-low-slab.json");
   const Explored e = Explore(s);
-  for (const char* id : {"obj0", "obj1"}) ExpectArcRight(e, id);
-  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  ExpectRightAndNoneConfidentlyWrong(e, {"obj0", "obj1"});
   EXPECT_TRUE(SomePushSays(e, "its lower part was not"));
 }
 
@@ -408,8 +409,7 @@ TEST(ExploreTest, APinnedChildOfARailIsAnAxisThoughOneOfTheRailsTwoMarksWasOff) 
   const scene::Scene s =
       TestData("random-76-box-pinned-on-a-rail-cylinder-it-overhangs-3x-noise.json");
   const Explored e = Explore(s);
-  for (const char* id : {"obj3", "obj4"}) ExpectArcRight(e, id);
-  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  ExpectRightAndNoneConfidentlyWrong(e, {"obj3", "obj4"});
 }
 
 TEST(ExploreTest, APinnedBoxWhoseScannedCentroidMissedItsPinIsAnAxis) {
