@@ -521,6 +521,10 @@ struct Exploration::Impl {
     // Without two marks in view (a top covered by what it carries), the
     // camera cannot follow it: the outline of its top in range images does.
     const bool target_unmarked = target_node && target_node->markers.size() < 2;
+    // Two marks have no spare: one lost under the finger (or hidden by a
+    // fault) leaves no motion, and the node stays where it was. A top range
+    // image before the push lets its outline stand in then.
+    const bool target_marks_spare_none = target_node && target_node->markers.size() == 2;
     const std::string parent = arc->parent;
     const Motion2 parent_since = since_scan[parent];
 
@@ -617,7 +621,7 @@ struct Exploration::Impl {
     }
     const Eigen::Isometry3d top_view = LookAt({0, 0, o.scan.top_view_height_m}, {0, 0, 0});
     std::string top_error = "the range sensor could not be moved to the top view";
-    if ((parent_unmarked || parent_marks_at_risk || target_unmarked) &&
+    if ((parent_unmarked || parent_marks_at_risk || target_unmarked || target_marks_spare_none) &&
         d.manipulator.MoveSensorTo(top_view).ok()) {
       auto img = d.range_sensor.Capture(top_view);
       if (img.ok()) {
@@ -1001,6 +1005,27 @@ struct Exploration::Impl {
                                       mo.theta * 180 / M_PI, turn->marks));
       };
       if (target_unmarked) by_outline(target);
+      // Its two marks gave no motion: its outline does, if it can.
+      if (target_marks_spare_none && !(seen.count(target) && seen[target].motion)) {
+        const Seen marks_seen = seen[target];
+        by_outline(target);
+        if (outline_error.count(target)) {
+          Seen back = marks_seen;
+          back.error =
+              (!back.error.empty() ? back.error
+                                   : Fmt("saw %zu of its marks before and after the push (needs 2)",
+                                         back.before.size())) +
+              "; its outline in the top range images: " + outline_error[target];
+          seen[target] = back;
+          outline_error.erase(target);
+        } else {
+          mark_notes.push_back((!marks_seen.error.empty()
+                                    ? marks_seen.error
+                                    : Fmt("saw %zu of its 2 marks before and after the push",
+                                          marks_seen.before.size())) +
+                               ": followed by its outline in the top range images");
+        }
+      }
       // (A carrier the camera tracked with too few marks is in `seen`
       // without a motion: its outline is all there is.)
       if ((parent_unmarked || parent_marks_at_risk) &&

@@ -378,6 +378,18 @@ TEST(ExploreTest, ACupPinnedAtItsSaucersCentreDoesNotTurnTheSaucerWithIt) {
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
 }
 
+TEST(ExploreTest, ABoxWhoseTwoMarksGaveNoMotionIsFollowedByItsOutline) {
+  // random-50 at 3x noise with half the marks hidden: a free box shows two of
+  // its four marks, and after its push they were 0.55 mm rms off any rigid
+  // motion. With no spare mark it had no motion, its node stayed behind, and
+  // no node matched the box. A top range image taken before a push on a body
+  // with only two marks lets its outline follow it instead.
+  const scene::Scene s = TestData("random-50-free-box-two-marks-3x-noise-half-hidden.json");
+  const Explored e = Explore(s);
+  ExpectRightAndNoneConfidentlyWrong(e, {"obj1"});
+  EXPECT_TRUE(SomePushSays(e, "followed by its outline in the top range images"));
+}
+
 TEST(ExploreTest, ABoundedBoxThatSlidAlongItsBoundOffTheFingersLineIsBounded) {
   // random-28: pushed back through its centroid, a bounded box stayed on the
   // finger's line (0.4 mm off it) but went off at 41 degrees at 46% of the
