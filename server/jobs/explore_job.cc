@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdarg>
+#include <cstdio>
 #include <deque>
 #include <map>
 #include <set>
@@ -37,9 +39,13 @@ struct ArcState {
   bool carrier_marks_lost = false;
 };
 
-std::string Fmt(const char* f, double a, double b = 0, double c = 0) {
+// printf-style, checked by the compiler against its arguments.
+__attribute__((format(printf, 1, 2))) std::string Fmt(const char* f, ...) {
   char buf[160];
-  std::snprintf(buf, sizeof buf, f, a, b, c);
+  va_list args;
+  va_start(args, f);
+  std::vsnprintf(buf, sizeof buf, f, args);
+  va_end(args);
   return buf;
 }
 
@@ -1000,7 +1006,7 @@ struct Exploration::Impl {
         s.covariance = f.value->covariance;
         outline_turn_unknown.erase(id);
         outline_sigma.erase(id);
-        mark_notes.push_back(id + Fmt(" turned %.1f degrees about its outline's centre, by %.0f of "
+        mark_notes.push_back(id + Fmt(" turned %.1f degrees about its outline's centre, by %d of "
                                       "its marks",
                                       mo.theta * 180 / M_PI, turn->marks));
       };
@@ -1593,7 +1599,7 @@ struct Exploration::Impl {
           since_scan[split.value->added] = Motion2{};
           ++out.layers_found;
           left_behind_note = "it left a layer behind where the scan saw it: " + split.value->added +
-                             Fmt(", top %.0f mm (%.0f range returns), now under it",
+                             Fmt(", top %.0f mm (%d range returns), now under it",
                                  left->top_m * 1e3, left->returns);
         }
       }
@@ -1645,7 +1651,7 @@ struct Exploration::Impl {
         state[target].failure =
             "its pushes so far were against " + carrier_id + ": to be pushed afresh";
         left_behind_note =
-            Fmt("where it was, %.0f of %.0f range returns lay below ", under.below, seen_there) +
+            Fmt("where it was, %d of %d range returns lay below ", under.below, seen_there) +
             carrier_id + "'s top: its lower part was not " + carrier_id +
             "'s; it stands beside it, on " + SupportArc(&m, target)->parent;
       }
