@@ -729,6 +729,12 @@ struct Exploration::Impl {
       /// Of (theta, tx, ty) from the marks' fit; zero when not known.
       Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
       std::string error;  ///< why the marks gave no motion, when they did not
+      /// Why there is no motion: the fit's error, or too few marks seen.
+      std::string why_no_motion() const {
+        return !error.empty()
+                   ? error
+                   : Fmt("saw %zu of its marks before and after the push (needs 2)", before.size());
+      }
     };
     std::map<std::string, Seen> seen;
     std::vector<std::string> split_pieces;
@@ -1013,23 +1019,14 @@ struct Exploration::Impl {
       if (target_unmarked) by_outline(target);
       // Its two marks gave no motion: its outline does, if it can.
       if (target_marks_spare_none && !(seen.count(target) && seen[target].motion)) {
-        const Seen marks_seen = seen[target];
+        const std::string marks = seen[target].why_no_motion();
         by_outline(target);
         if (outline_error.count(target)) {
-          Seen back = marks_seen;
-          back.error =
-              (!back.error.empty() ? back.error
-                                   : Fmt("saw %zu of its marks before and after the push (needs 2)",
-                                         back.before.size())) +
-              "; its outline in the top range images: " + outline_error[target];
-          seen[target] = back;
+          seen[target].error =
+              marks + "; its outline in the top range images: " + outline_error[target];
           outline_error.erase(target);
         } else {
-          mark_notes.push_back((!marks_seen.error.empty()
-                                    ? marks_seen.error
-                                    : Fmt("saw %zu of its 2 marks before and after the push",
-                                          marks_seen.before.size())) +
-                               ": followed by its outline in the top range images");
+          mark_notes.push_back(marks + ": followed by its outline in the top range images");
         }
       }
       // (A carrier the camera tracked with too few marks is in `seen`
@@ -1409,9 +1406,7 @@ struct Exploration::Impl {
       if (!cs.motion) {
         as.failure = outline_error.count(id)
                          ? "its outline in the top range images: " + outline_error[id]
-                     : !cs.error.empty() ? cs.error
-                                         : "saw " + std::to_string(cs.before.size()) +
-                                               " of its marks before and after the push (needs 2)";
+                         : cs.why_no_motion();
         // Where it went is not known now: pushing again would be blind.
         as.given_up = true;
       } else if (!par_motion) {
