@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include <Simbody.h>
@@ -12,9 +13,16 @@
 #include "solver/core/check.h"
 
 namespace hv::physics {
+
 namespace {
 
 namespace st = SimTK;  // never `using namespace SimTK` beside Eigen
+
+std::string TouchedNothing(double within_m) {
+  char buf[80];
+  std::snprintf(buf, sizeof buf, "push: the finger touched nothing within %.3f m", within_m);
+  return buf;
+}
 
 // Contact and friction parameters. Penalty stiffnesses are chosen so that the
 // force limit (19.6 N) is reached within about 1 mm of penetration, and the
@@ -458,38 +466,38 @@ devices::DeviceResult<PushOutcome> TabletopPhysics::Push(const PushCommand& c,
   const world::Snapshot before = Snapshot();
   // Clearance between the finger and the nearest object at finger height.
   const Eigen::Vector2d dir = c.direction.normalized();
-  auto clearance = [&](const Eigen::Vector3d& f, std::string* nearest) {
+  auto clearance = [&](const Eigen::Vector3d& f) {
     double best = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < m.bodies.size(); ++i) {
       const Eigen::Isometry3d& x = before.solids[i].world_T_body;
       const double base = x.translation().z();
       if (f.z() < base || f.z() > base + m.bodies[i].height) continue;
-      const double d =
-          ProximityToFootprint(m.bodies[i].shape, (x.inverse() * f).head<2>()).distance -
-          kFingerRadiusM;
-      if (d < best) {
-        best = d;
-        if (nearest) *nearest = m.bodies[i].id;
-      }
+      best = std::min(
+          best, ProximityToFootprint(m.bodies[i].shape, (x.inverse() * f).head<2>()).distance -
+                    kFingerRadiusM);
     }
     return best;
   };
-  std::string nearest;
-  if (clearance(c.start, &nearest) <= 0) {
-    return Result::Fail("push: the start point lies inside or against \"" + nearest +
-                        "\"; start outside every object");
+  // (Which object is not said: a real arm's collision check knows no names,
+  // and the message reaches the model's reasons.)
+  if (clearance(c.start) <= 0) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "push: the start point (%.3f, %.3f, %.3f) lies inside or against an object; "
+                  "start outside every object",
+                  c.start.x(), c.start.y(), c.start.z());
+    return Result::Fail(buf);
   }
   // Everything is at rest before a push, so the free approach needs no
   // simulation: march the finger to just short of the first contact.
   double approach = 0.0;
   while (approach < c.max_approach_m &&
-         clearance(c.start + Eigen::Vector3d(dir.x(), dir.y(), 0) * (approach + kApproachStepM),
-                   nullptr) > kApproachGapM) {
+         clearance(c.start + Eigen::Vector3d(dir.x(), dir.y(), 0) * (approach + kApproachStepM)) >
+             kApproachGapM) {
     approach += kApproachStepM;
   }
   if (approach >= c.max_approach_m) {
-    return Result::Fail("push: the finger touched nothing within " +
-                        std::to_string(c.max_approach_m) + " m");
+    return Result::Fail(TouchedNothing(c.max_approach_m));
   }
   const Eigen::Vector3d near_start = c.start + Eigen::Vector3d(dir.x(), dir.y(), 0) * approach;
 
@@ -557,9 +565,7 @@ devices::DeviceResult<PushOutcome> TabletopPhysics::Push(const PushCommand& c,
     mo.t = b.translation().head<2>() - Eigen::Rotation2Dd(mo.theta) * a.translation().head<2>();
     out.motions.push_back(mo);
   }
-  if (!out.touched)
-    return Result::Fail("push: the finger touched nothing within " +
-                        std::to_string(c.max_approach_m) + " m");
+  if (!out.touched) return Result::Fail(TouchedNothing(c.max_approach_m));
   return {std::move(out), ""};
 }
 

@@ -1,10 +1,11 @@
 // hveval: accuracy of the pipeline against the scenes' truth, printed.
-//   hveval scan [--random N] [--noise K]
-//   hveval explore [--random N] [--noise K] [--estimator ours|paper|both]
+//   hveval scan [--random N] [--first-seed S] [--noise K]
+//   hveval explore [--random N] [--first-seed S] [--noise K] [--estimator ours|paper|both]
 //                  [--only NAME] [--verbose 1]
 //                  [--fault slipping-finger|occluded-marks]
 //   hveval random-scene SEED    prints the generated scene (hv-scene/1)
-// Scores every reference scene and N seeded random scenes (stacks,
+// Scores every reference scene and N seeded random scenes, seeds S (1 unless
+// told) to S+N-1 (stacks,
 // neighbours, cylinders and boxes, all yaws). K multiplies the sensor and
 // camera noise of every scene.
 //   scan: objects, parents, adjacency, free arcs, centroid error, voxel IoU.
@@ -257,7 +258,7 @@ void ExploreSummary(const std::string& name, const ExploreTally& t) {
 
 }  // namespace
 
-int Explore(int random, double noise, const std::string& estimators) {
+int Explore(int first_seed, int random, double noise, const std::string& estimators) {
   std::vector<std::pair<std::string, hv::jobs::Estimator>> runs;
   if (estimators != "paper") runs.emplace_back("ours", hv::jobs::Estimator::kModelSelection);
   if (estimators != "ours") runs.emplace_back("paper", hv::jobs::Estimator::kPaper);
@@ -277,7 +278,7 @@ int Explore(int random, double noise, const std::string& estimators) {
     ExploreTally ref, gen;
     std::printf("# estimator %s\n", name.c_str());
     for (const auto& s : reference) RunExplore(s, noise, est, &ref);
-    for (int seed = 1; seed <= random; ++seed)
+    for (int seed = first_seed; seed < first_seed + random; ++seed)
       RunExplore(hv::testing::RandomScene(seed), noise, est, &gen);
     ExploreSummary(name + "_reference", ref);
     ExploreSummary(name + "_random", gen);
@@ -294,17 +295,30 @@ int main(int argc, char** argv) {
   }
   if (mode != "scan" && mode != "explore") {
     std::fprintf(stderr,
-                 "usage: hveval scan [--random N] [--noise K]\n"
-                 "       hveval explore [--random N] [--noise K] [--estimator ours|paper|both]\n");
+                 "usage: hveval scan [--random N] [--first-seed S] [--noise K]\n"
+                 "       hveval explore [--random N] [--first-seed S] [--noise K]\n"
+                 "                      [--estimator ours|paper|both] [--only NAME] [--verbose 1]\n"
+                 "                      [--fault slipping-finger|occluded-marks]\n"
+                 "       hveval random-scene SEED\n");
     return 2;
   }
   int random = 50;
+  int first_seed = 1;
   double noise = 1.0;
   std::string estimator = "both";
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     if (flag == "--random") {
       random = std::atoi(argv[i + 1]);
+    } else if (flag == "--first-seed") {
+      char* end = nullptr;
+      const long v = std::strtol(argv[i + 1], &end, 10);
+      first_seed = end && *end == '\0' && v >= 1 && v < (1L << 30) ? static_cast<int>(v) : 0;
+      if (first_seed < 1) {
+        std::fprintf(stderr, "hveval: --first-seed \"%s\": must be a whole number >= 1\n",
+                     argv[i + 1]);
+        return 2;
+      }
     } else if (flag == "--noise") {
       noise = std::atof(argv[i + 1]);
     } else if (flag == "--only") {
@@ -329,7 +343,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (mode == "explore") return Explore(random, noise, estimator);
+  if (mode == "explore") return Explore(first_seed, random, noise, estimator);
   std::printf(
       "# all right = every object found, every parent, adjacency and free arc right, centroids "
       "within "
@@ -343,7 +357,8 @@ int main(int argc, char** argv) {
     std::sort(files.begin(), files.end());
     for (const auto& f : files) Run(hv::scene::LoadSceneFile(f.string()), noise, &reference);
   }
-  for (int seed = 1; seed <= random; ++seed) Run(hv::testing::RandomScene(seed), noise, &generated);
+  for (int seed = first_seed; seed < first_seed + random; ++seed)
+    Run(hv::testing::RandomScene(seed), noise, &generated);
   Summary("reference", reference);
   Summary("random", generated);
   return 0;

@@ -249,7 +249,12 @@ TEST(PhysicsTest, BadPushesAreResultsWithReasons) {
   TabletopPhysics physics(s);
   PushCommand inside;
   inside.start = {0.0, 0.0, 0.02};
-  EXPECT_NE(physics.Push(inside).error.find("inside or against \"block\""), std::string::npos);
+  const std::string in_block = physics.Push(inside).error;
+  EXPECT_NE(in_block.find("(0.000, 0.000, 0.020) lies inside or against an object"),
+            std::string::npos)
+      << in_block;
+  // A real arm's collision check knows no names; the scene's ids stay out.
+  EXPECT_EQ(in_block.find("block"), std::string::npos) << in_block;
   PushCommand nan;
   nan.start = {-0.1, 0, 0.02};
   nan.direction = {std::nan(""), 0};
