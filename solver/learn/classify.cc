@@ -622,8 +622,13 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         for (const auto& d : from) farthest = std::max(farthest, (d - from.front()).norm());
       }
       std::optional<std::string> took_carrier_reason, pressed_reason, along_bound_reason;
+      std::optional<double> beyond_bounds;  // how far out along an axis a stop was
       const bool carrier_guessed = std::any_of(
           u.begin(), u.end(), [](const PushObservation* p) { return p->carrier_turn_assumed; });
+      const bool placed_by_marks =
+          !carrier_guessed && std::none_of(u.begin(), u.end(), [](const PushObservation* p) {
+            return p->outline_tracked;
+          });
       for (std::size_t i = 0; i < u.size(); ++i) {
         const PushObservation* p = u[i];
         // (A neighbour that stopped it held it back, not a bound of its own:
@@ -688,8 +693,20 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
                         *p->end_arm_m * 1e3, *p->end_heading_rad * 180 / M_PI, 100 * ratio);
           along_bound_reason = buf;
         }
-        if (p->blocked || (p->through_centroid && ratio < o.doubtful_ratio) || stalled ||
-            took_carrier || pressed || slid_along_bound) {
+        const bool would_stop = p->blocked || (p->through_centroid && ratio < o.doubtful_ratio) ||
+                                stalled || took_carrier || pressed || slid_along_bound;
+        // A stop farther along either axis from where the scan saw it than
+        // any bound reaches (bounds are boxes on the axes) was something
+        // else's: an unseen neighbour, a corner it jammed in. Only where
+        // marks placed it: an outline's place, or a carrier's guessed turn,
+        // is too coarse for it (random-120 under a finger with no grip: an
+        // outline-followed bounded child seemed to stop 26.7 mm out).
+        const double stop_at =
+            i + 1 < at.size() ? (at[i + 1] - at.front()).cwiseAbs().maxCoeff() : 0.0;
+        if (would_stop && placed_by_marks && stop_at > o.bound_range_m) {
+          if (!beyond_bounds) beyond_bounds = stop_at;
+          if (along_doubt) doubt = nullptr;  // checked: what stopped it there was no bound
+        } else if (would_stop) {
           stops.push_back(p);
           if (along_doubt) doubt = nullptr;
         } else if (!p->through_centroid && p->end_speed_ratio < o.doubtful_ratio) {
@@ -742,6 +759,15 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
           k.reason = (k.reason ? *k.reason + "; " : std::string()) + buf;
           return v;
         }
+        if (beyond_bounds) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf,
+                        "stopped %.1f mm along an axis from where the scan saw it, beyond any "
+                        "bound (%.0f mm): held by something not in the model, and taken as free",
+                        *beyond_bounds * 1e3, o.bound_range_m * 1e3);
+          k.reason = (k.reason ? *k.reason + "; " : std::string()) + buf;
+          k.confidence = std::min(k.confidence, o.beyond_bounds_confidence);
+        }
         if (turned_away)
           k.reason = (k.reason ? *k.reason + "; " : std::string()) + "slowed to " +
                      std::to_string(static_cast<int>(100 * turned_away->end_speed_ratio)) +
@@ -787,6 +813,24 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
             "carrier too";
       }
       CapStopsAFreeBodyCouldMake(stops, shape, o, &k);
+      // Hardly moved at all: a bound that near is rare, and a body jammed
+      // against a neighbour, or an axis or fixed body that gave a little,
+      // stops as soon (random-150: an axis box flush against a free one,
+      // blocked at 1.8 mm with a moment and at 1.5 mm through its centroid,
+      // was bounded at 0.95).
+      {
+        double reach = 0;
+        for (const auto& d : off) reach = std::max(reach, (d - off.front()).norm());
+        if (reach < o.tiny_bounds_m && k.confidence > o.tiny_bounds_confidence) {
+          k.confidence = o.tiny_bounds_confidence;
+          char buf[160];
+          std::snprintf(buf, sizeof buf,
+                        "; it moved at most %.1f mm from where the scan saw it: held that near, "
+                        "it may be jammed, or give a little where it is fixed",
+                        reach * 1e3);
+          *k.reason += buf;
+        }
+      }
       if (!opposite && u.size() < 3) {
         v.settled = false;
         v.next = NextPush::kBoundedSide;
@@ -873,6 +917,11 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (!(rail_direction_sigma_rad > 0)) return bad("rail_direction_sigma_rad must be > 0");
   if (!(bounded_prior >= 0 && bounded_prior < 1)) return bad("bounded_prior must be in [0, 1)");
   if (!(bound_range_m > 0)) return bad("bound_range_m must be > 0");
+  if (!(beyond_bounds_confidence >= 0 && beyond_bounds_confidence <= 1))
+    return bad("beyond_bounds_confidence must be in [0, 1]");
+  if (!(tiny_bounds_m >= 0)) return bad("tiny_bounds_m must be >= 0");
+  if (!(tiny_bounds_confidence >= 0 && tiny_bounds_confidence <= 1))
+    return bad("tiny_bounds_confidence must be in [0, 1]");
   if (!(still_once_confidence >= 0 && still_once_confidence <= 1))
     return bad("still_once_confidence must be in [0, 1]");
   if (!(still_once_min_arm_m >= 0)) return bad("still_once_min_arm_m must be >= 0");

@@ -234,6 +234,25 @@ struct ClassifyOptions {
   /// farther: it does work on what it pushes).
   double aside_stop_confidence = 0.85;
   double bound_range_m = 0.025;
+  /// A stop farther than `bound_range_m` along either axis from where the
+  /// scan saw the body (a bound is a box on the axes, see the scene format)
+  /// is no bound of its own but something the model does not hold: a
+  /// neighbour the scan merged with it and a split cut short, a corner it
+  /// jammed in (random-177: a free box blocked 28 mm out along y, then slid
+  /// 43 mm back, was bounded at 1.00). A free verdict that set such a stop
+  /// aside is no surer than this. (Measured as the distance instead, the rule
+  /// set aside the stops of 5 bounded objects at the corners of their bounds,
+  /// 25 to 27 mm away. Along the axes it set aside 2 over seeds 1 to 240 at
+  /// 1x, each where the scan or a carrier's lost marks had put the body
+  /// 30 mm out.)
+  double beyond_bounds_confidence = 0.75;
+  /// A bounded verdict whose body never went farther than this from where
+  /// the scan saw it is no surer than `tiny_bounds_confidence`: held that
+  /// near, it may be jammed against a neighbour, or an axis or fixed body
+  /// that gave a little (3 such verdicts over seeds 1 to 240 at 1x, all
+  /// wrong: a rail and two axes).
+  double tiny_bounds_m = 0.003;
+  double tiny_bounds_confidence = 0.75;
   /// A free slide that leaves P(bounded) above this (see `bounded_prior`)
   /// after one push is checked by a push back through the centroid: a short
   /// slide, often that of a child whose carrier's top allowed only a short

@@ -596,6 +596,75 @@ TEST(ClassifyTest, AStallThatASlideBeyondAnyBoundsRangeFollowedWasTheFingerLosin
   EXPECT_EQ(back(0.045).constraint.type, ConstraintType::kBounded);
 }
 
+// A bound is a box on the axes around where the scan saw the body, at most
+// `bound_range_m` out along each: a stop farther out along one was something
+// else's (random-177: a free box, blocked 28 mm out along y against a
+// neighbour the scan had merged with it, was bounded at 1.00).
+TEST(ClassifyTest, AStopFartherOutAlongAnAxisThanAnyBoundIsNoBoundOfItsOwn) {
+  std::mt19937_64 rng(7);
+  const ClassifyOptions o = Options();
+  const Eigen::Vector2d c(0.1, 0.05);
+  auto blocked_after = [&](const Eigen::Vector2d& slide) {
+    PushObservation p = Observe(AboutPoint(0.1, c, slide), slide, &rng, c);
+    p.through_centroid = true;
+    p.blocked = true;
+    p.end_speed_ratio = 0;
+    p.finger_travel_m = slide.norm();
+    return p;
+  };
+  // 20 mm out along both (28 mm away): a corner of bounds that reach 20 mm.
+  const Eigen::Vector2d diagonal(0.02, 0.02), along_x(0.03, 0.0);
+  const auto corner = ClassifyByModelSelection({blocked_after(diagonal)}, Box(c + diagonal), o);
+  EXPECT_EQ(corner.constraint.type, ConstraintType::kBounded);
+  // 30 mm out along x: beyond every bound, so free, and no surer than that.
+  const auto beyond = ClassifyByModelSelection({blocked_after(along_x)}, Box(c + along_x), o);
+  EXPECT_EQ(beyond.constraint.type, ConstraintType::kFree);
+  EXPECT_TRUE(beyond.settled);
+  EXPECT_LE(beyond.constraint.confidence, o.beyond_bounds_confidence);
+  EXPECT_GT(beyond.constraint.confidence, 0.5);
+  ASSERT_TRUE(beyond.constraint.reason);
+  EXPECT_NE(beyond.constraint.reason->find("stopped 30.0 mm along an axis"), std::string::npos)
+      << *beyond.constraint.reason;
+  // Only where marks placed it: an outline's place is too coarse to say so.
+  PushObservation outlined = blocked_after(along_x);
+  outlined.outline_tracked = true;
+  EXPECT_EQ(ClassifyByModelSelection({outlined}, Box(c + along_x), o).constraint.type,
+            ConstraintType::kBounded);
+}
+
+// Held within a few millimetres both ways: bounded, but a body jammed
+// against a neighbour, or an axis that gave a little, stops as soon
+// (random-150: an axis box flush against a free one, bounded at 0.95).
+TEST(ClassifyTest, ABoundedBodyThatHardlyMovedIsNoSureBound) {
+  std::mt19937_64 rng(8);
+  const ClassifyOptions o = Options();
+  const Eigen::Vector2d c(0.1, 0.05);
+  auto both_ways = [&](double each_m) {
+    PushObservation out = Observe(AboutPoint(0.05, c, {each_m, 0}), {1, 0}, &rng, c);
+    out.through_centroid = true;
+    out.blocked = true;
+    out.end_speed_ratio = 0;
+    out.finger_travel_m = each_m;
+    const Eigen::Vector2d moved = c + Eigen::Vector2d(each_m, 0);
+    PushObservation back =
+        Observe(AboutPoint(-0.05, moved, {-2 * each_m, 0}), {-1, 0}, &rng, moved);
+    back.through_centroid = true;
+    back.blocked = true;
+    back.end_speed_ratio = 0;
+    back.finger_travel_m = 2 * each_m;
+    return ClassifyByModelSelection({out, back}, Box(c + Eigen::Vector2d(-each_m, 0)), o);
+  };
+  const auto tiny = both_ways(0.001);
+  EXPECT_EQ(tiny.constraint.type, ConstraintType::kBounded);
+  EXPECT_LE(tiny.constraint.confidence, o.tiny_bounds_confidence);
+  ASSERT_TRUE(tiny.constraint.reason);
+  EXPECT_NE(tiny.constraint.reason->find("moved at most"), std::string::npos)
+      << *tiny.constraint.reason;
+  const auto wide = both_ways(0.008);
+  EXPECT_EQ(wide.constraint.type, ConstraintType::kBounded);
+  EXPECT_GT(wide.constraint.confidence, 0.9);
+}
+
 TEST(ClassifyTest, AChildThatSlidOnItsCarrierAndThenTookItAlongMetABound) {
   // random-42 at 3x: pushed through its centroid over 50 mm, a bounded child
   // slid 22 mm on its rail carrier, then took the carrier 22 mm along. A free
@@ -632,14 +701,14 @@ TEST(ClassifyTest, APushThroughTheCentroidThatPressedHardShortOfTheForceLimitMet
   // finger's speed to the end and had slid farther than a bound's range.
   std::mt19937_64 rng(31);
   auto push = [&](double peak, bool neighbour) {
-    PushObservation p = Observe(AboutPoint(0.3, {0.1, 0.05}, {0.03, 0}), {1, 0}, &rng);
+    PushObservation p = Observe(AboutPoint(0.3, {0.1, 0.05}, {0.02, 0}), {1, 0}, &rng);
     p.through_centroid = true;
     p.finger_travel_m = 0.05;
     p.end_speed_ratio = 0.49;
     p.median_force_n = 0.62;
     p.peak_force_n = peak;
     p.stopped_by_neighbour = neighbour;
-    return ClassifyByModelSelection({p}, Box(Eigen::Vector2d(0.13, 0.05)), Options());
+    return ClassifyByModelSelection({p}, Box(Eigen::Vector2d(0.12, 0.05)), Options());
   };
   const auto pressed = push(12.9, false);
   ExpectBoundedWithTheOtherSideNext(pressed);
@@ -663,10 +732,11 @@ TEST(ClassifyTest, APushThroughTheCentroidThatStayedOnTheFingersLineButWentOffIt
   box.friction_radius_m = 0.0387;
   auto push = [&](double end_arm_m, double heading_deg, double speed) {
     // (Turning as it went: a slide without a turn is a rail's.)
-    const Eigen::Vector2d slide(0.05 * speed, 0.05 * speed * std::tan(heading_deg * M_PI / 180));
+    // (Within a bound's range along the axes: 40 mm of finger.)
+    const Eigen::Vector2d slide(0.04 * speed, 0.04 * speed * std::tan(heading_deg * M_PI / 180));
     PushObservation p = Observe(AboutPoint(0.3, box.centroid, slide), {1, 0}, &rng);
     p.through_centroid = true;
-    p.finger_travel_m = 0.05;
+    p.finger_travel_m = 0.04;
     p.end_speed_ratio = speed;
     p.end_heading_rad = heading_deg * M_PI / 180;
     p.end_arm_m = end_arm_m;
