@@ -617,10 +617,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
       // How far from where the scan saw it the pushes took it: a bounded body
       // stays within `bound_range_m`.
       double farthest = 0;
-      {
-        const auto from = CentroidOffsets(c.motions, shape.centroid);
-        for (const auto& d : from) farthest = std::max(farthest, (d - from.front()).norm());
-      }
+      for (const auto& d : at) farthest = std::max(farthest, (d - at.front()).norm());
       std::optional<std::string> took_carrier_reason, pressed_reason, along_bound_reason;
       std::optional<double> beyond_bounds;  // how far out along an axis a stop was
       const bool carrier_guessed = std::any_of(
@@ -777,9 +774,8 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
       }
       // Free motion that the force limit stopped: it met its bounds.
       k.type = ConstraintType::kBounded;
-      const auto off = CentroidOffsets(c.motions, shape.centroid);
       Interval x{0, 0}, y{0, 0};
-      for (const auto& d : off) {
+      for (const auto& d : at) {
         x = {std::min(x.lo, d.x()), std::max(x.hi, d.x())};
         y = {std::min(y.lo, d.y()), std::max(y.hi, d.y())};
       }
@@ -818,18 +814,14 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
       // stops as soon (random-150: an axis box flush against a free one,
       // blocked at 1.8 mm with a moment and at 1.5 mm through its centroid,
       // was bounded at 0.95).
-      {
-        double reach = 0;
-        for (const auto& d : off) reach = std::max(reach, (d - off.front()).norm());
-        if (reach < o.tiny_bounds_m && k.confidence > o.tiny_bounds_confidence) {
-          k.confidence = o.tiny_bounds_confidence;
-          char buf[160];
-          std::snprintf(buf, sizeof buf,
-                        "; it moved at most %.1f mm from where the scan saw it: held that near, "
-                        "it may be jammed, or give a little where it is fixed",
-                        reach * 1e3);
-          *k.reason += buf;
-        }
+      if (farthest < o.tiny_bounds_m && k.confidence > o.tiny_bounds_confidence) {
+        k.confidence = o.tiny_bounds_confidence;
+        char buf[160];
+        std::snprintf(buf, sizeof buf,
+                      "; it moved at most %.1f mm from where the scan saw it: held that near, "
+                      "it may be jammed, or give a little where it is fixed",
+                      farthest * 1e3);
+        *k.reason += buf;
       }
       if (!opposite && u.size() < 3) {
         v.settled = false;

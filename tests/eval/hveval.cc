@@ -5,9 +5,8 @@
 //                  [--fault slipping-finger|occluded-marks]
 //   hveval random-scene SEED    prints the generated scene (hv-scene/1)
 // Scores every reference scene and N seeded random scenes, seeds S (1 unless
-// told) to S+N-1 (stacks,
-// neighbours, cylinders and boxes, all yaws). K multiplies the sensor and
-// camera noise of every scene.
+// told) to S+N-1 (stacks, neighbours, cylinders and boxes, all yaws). K
+// multiplies the sensor and camera noise of every scene.
 //   scan: objects, parents, adjacency, free arcs, centroid error, voxel IoU.
 //   explore: every true object's support arc (parent, class, rail direction
 //   within 1 degree, axis centre within 2 mm), per class, pushes per object,
