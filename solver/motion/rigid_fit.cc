@@ -1,6 +1,8 @@
 #include "solver/motion/rigid_fit.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <ceres/ceres.h>
 #include <Eigen/Dense>
@@ -159,9 +161,62 @@ Result<MotionFit> FitRobust(const Points2& before, const Points2& after,
   if (!start.ok()) return start;
   double theta = start.value->motion.theta;
   double t[2] = {start.value->motion.t.x(), start.value->motion.t.y()};
+  const std::size_t n = before.size();
+  // A bounded loss still lets a far outlier pull with a constant force, which
+  // few marks cannot outweigh: one of a fixed carrier's three marks, half
+  // hidden behind a taller child's side, 0.7 mm off, turned the carrier's fit
+  // by 6.5 mrad (random-165), and the child on its rail seemed to turn on it.
+  // So the marks that most agree on one motion are found first (the motion
+  // of each pair of marks, and those it takes within `outlier_sigmas`), and
+  // the rest are left out of the fit when they are a minority.
+  const double within = o.outlier_sigmas * o.sigma_m;
+  std::vector<bool> use(n, true);
+  if (n >= 3) {
+    // Each pair's motion, scored by its squared misses, each capped at the
+    // bound (a mark beyond it costs the same however far off).
+    struct Hypothesis {
+      double cost;
+      std::vector<bool> agree;
+      std::size_t count;
+      model::Motion2 motion;
+    };
+    std::vector<Hypothesis> hyps;
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = i + 1; j < n; ++j) {
+        const auto two = FitClosedForm({before[i], before[j]}, {after[i], after[j]});
+        if (!two.ok()) continue;
+        Hypothesis h{0, std::vector<bool>(n), 0, two.value->motion};
+        for (std::size_t k = 0; k < n; ++k) {
+          const double r = (Apply(h.motion, before[k]) - after[k]).norm();
+          h.count += h.agree[k] = r <= within;
+          h.cost += std::min(r * r, within * within);
+        }
+        hyps.push_back(std::move(h));
+      }
+    }
+    std::sort(hyps.begin(), hyps.end(),
+              [](const Hypothesis& a, const Hypothesis& b) { return a.cost < b.cost; });
+    // Another set of marks that fits nearly as well leaves it in doubt which
+    // are off: three marks, the one off across the line of another pair,
+    // keep two pairs' distances. Nearly as well: a pair whose distance
+    // changed by d costs d^2 / 2 more than one that kept it, and d's noise is
+    // sqrt(2) sigma, so within 3 of those.
+    const double doubt = 9 * o.sigma_m * o.sigma_m;
+    bool rival = false;
+    for (std::size_t k = 1; k < hyps.size() && hyps[k].cost <= hyps[0].cost + doubt; ++k)
+      rival = rival || hyps[k].agree != hyps[0].agree;
+    const std::size_t best_count = hyps.empty() ? 0 : hyps[0].count;
+    if (best_count >= 2 && 2 * best_count > n && best_count < n && !rival) {
+      use = hyps[0].agree;
+      theta = hyps[0].motion.theta;
+      t[0] = hyps[0].motion.t.x();
+      t[1] = hyps[0].motion.t.y();
+    }
+  }
 
   ceres::Problem problem;
-  for (std::size_t i = 0; i < before.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!use[i]) continue;
     ceres::LossFunction* loss =
         o.loss == RobustFitOptions::Loss::kHuber
             ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(o.loss_scale))
@@ -184,8 +239,8 @@ Result<MotionFit> FitRobust(const Points2& before, const Points2& after,
   f.motion.theta = WrapAngle(theta);
   f.motion.t = {t[0], t[1]};
   f.motion.rms_residual_m = Rms(f.motion, before, after);
-  for (std::size_t i = 0; i < before.size(); ++i)
-    f.used += (Apply(f.motion, before[i]) - after[i]).norm() <= o.outlier_sigmas * o.sigma_m;
+  for (std::size_t i = 0; i < n; ++i)
+    f.used += (Apply(f.motion, before[i]) - after[i]).norm() <= within;
 
   ceres::Covariance::Options co;
   co.algorithm_type = ceres::DENSE_SVD;

@@ -57,6 +57,9 @@ struct RobustFitOptions {
 };
 
 /// Robust rigid fit with its covariance (scaled by sigma^2). Needs two distinct marks.
+/// With three marks or more, those that most agree on one motion (each pair's,
+/// within `outlier_sigmas`) are fitted alone when the rest are a minority and
+/// no other set fits nearly as well; otherwise all are, under the loss.
 Result<MotionFit> FitRobust(const Points2& before, const Points2& after,
                             const RobustFitOptions& options = {});
 

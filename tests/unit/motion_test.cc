@@ -17,8 +17,9 @@ struct Case {
   Points2 before, after;
 };
 
-// Four to eight marks spread over a 6 cm top, moved by a random rigid motion.
-Case RandomCase(std::mt19937_64& rng, double noise_m, int marks = 4) {
+// Four to eight marks spread over a 6 cm top, moved by a random rigid motion;
+// with `spacing_m`, no two nearer than that (as the scene's marks are spread).
+Case RandomCase(std::mt19937_64& rng, double noise_m, int marks = 4, double spacing_m = 0) {
   std::uniform_real_distribution<double> u(-0.03, 0.03), angle(-0.6, 0.6), shift(-0.05, 0.05),
       where(-0.25, 0.25);
   std::normal_distribution<double> n(0.0, noise_m);
@@ -26,8 +27,11 @@ Case RandomCase(std::mt19937_64& rng, double noise_m, int marks = 4) {
   c.truth.theta = angle(rng);
   c.truth.t = {shift(rng), shift(rng)};
   const Eigen::Vector2d centre(where(rng), where(rng));
-  for (int i = 0; i < marks; ++i) {
+  while (static_cast<int>(c.before.size()) < marks) {
     const Eigen::Vector2d p = centre + Eigen::Vector2d(u(rng), u(rng));
+    bool near = false;
+    for (const auto& q : c.before) near = near || (p - q).norm() < spacing_m;
+    if (near) continue;
     c.before.push_back(p + Eigen::Vector2d(n(rng), n(rng)));
     c.after.push_back(Apply(c.truth, p) + Eigen::Vector2d(n(rng), n(rng)));
   }
@@ -98,6 +102,40 @@ TEST(MotionTest, RobustFitIgnoresAMisplacedMarkWhereFormula1DoesNot) {
     robust_better += e_robust < e_paper;
   }
   EXPECT_GE(robust_better, 90);
+}
+
+TEST(MotionTest, AMarkHalfHiddenAmongFewDoesNotTurnTheRobustFit) {
+  // Three or four marks 15 mm apart or more, one of them 0.7 mm off (half
+  // hidden behind a taller neighbour's side: random-165's carrier). The fit
+  // is the other marks' own and leaves that one out, unless the marks leave
+  // it in doubt which one is off (three marks, the one off across the line of
+  // another pair: then all count, as before).
+  std::mt19937_64 rng(5);
+  const double sigma = 3e-5;
+  for (int marks : {3, 4}) {
+    int own = 0;
+    for (int k = 0; k < 100; ++k) {
+      Case c = RandomCase(rng, sigma / 2, marks, 0.015);
+      c.after[k % marks] += Eigen::Rotation2Dd(0.1 * k) * Eigen::Vector2d(0.0007, 0);
+      RobustFitOptions o;
+      o.sigma_m = sigma;
+      const auto f = FitRobust(c.before, c.after, o);
+      ASSERT_TRUE(f.ok()) << f.error;
+      Points2 b, a;  // the marks that are right
+      for (int i = 0; i < marks; ++i)
+        if (i != k % marks) b.push_back(c.before[i]), a.push_back(c.after[i]);
+      const auto rest = FitClosedForm(b, a);
+      ASSERT_TRUE(rest.ok());
+      Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+      for (const auto& p : b) centre += p / b.size();
+      const bool same =
+          (Apply(f.value->motion, centre) - Apply(rest.value->motion, centre)).norm() <
+              0.1 * sigma &&
+          std::abs(f.value->motion.theta - rest.value->motion.theta) < 1e-5;
+      own += same;
+    }
+    EXPECT_GE(own, marks == 3 ? 65 : 98) << marks << " marks";
+  }
 }
 
 TEST(MotionTest, CovarianceMatchesTheScatterOfTheEstimates) {
