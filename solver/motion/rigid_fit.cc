@@ -153,6 +153,62 @@ bool RobustFitOptions::IsValid(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// The marks that most agree on one rigid motion: each pair's motion, scored
+// by its squared misses, each capped at `within` (a mark beyond it costs the
+// same however far off). They are `use`d, from that pair's `motion`, when the
+// rest are a minority and no other set of marks fits nearly as well; all are
+// otherwise (no `motion`).
+struct Consensus {
+  std::vector<bool> use;
+  std::optional<model::Motion2> motion;
+};
+
+Consensus FindConsensus(const Points2& before, const Points2& after, double within) {
+  const std::size_t n = before.size();
+  Consensus out{std::vector<bool>(n, true), std::nullopt};
+  if (n < 3) return out;
+  struct Hypothesis {
+    double cost;
+    std::vector<bool> agree;
+    std::size_t count;
+    model::Motion2 motion;
+  };
+  std::vector<Hypothesis> hyps;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const auto two = FitClosedForm({before[i], before[j]}, {after[i], after[j]});
+      if (!two.ok()) continue;
+      Hypothesis h{0, std::vector<bool>(n), 0, two.value->motion};
+      for (std::size_t k = 0; k < n; ++k) {
+        const double r = (Apply(h.motion, before[k]) - after[k]).norm();
+        h.count += h.agree[k] = r <= within;
+        h.cost += std::min(r * r, within * within);
+      }
+      hyps.push_back(std::move(h));
+    }
+  }
+  if (hyps.empty()) return out;
+  std::sort(hyps.begin(), hyps.end(),
+            [](const Hypothesis& a, const Hypothesis& b) { return a.cost < b.cost; });
+  // Another set of marks that fits nearly as well leaves it in doubt which
+  // are off: three marks, the one off across the line of another pair, keep
+  // two pairs' distances. Nearly as well: a pair whose distance changed by d
+  // costs d^2 / 2 more than one that kept it; within (within / 2)^2, which
+  // for a bound of 6 sigmas is 3 of d's noise (sqrt(2) sigma).
+  const double doubt = 0.25 * within * within;
+  for (std::size_t k = 1; k < hyps.size() && hyps[k].cost <= hyps[0].cost + doubt; ++k)
+    if (hyps[k].agree != hyps[0].agree) return out;
+  const std::size_t count = hyps[0].count;
+  if (count < 2 || 2 * count <= n || count == n) return out;
+  out.use = hyps[0].agree;
+  out.motion = hyps[0].motion;
+  return out;
+}
+
+}  // namespace
+
 Result<MotionFit> FitRobust(const Points2& before, const Points2& after,
                             const RobustFitOptions& o) {
   std::string why;
@@ -166,54 +222,15 @@ Result<MotionFit> FitRobust(const Points2& before, const Points2& after,
   // few marks cannot outweigh: one of a fixed carrier's three marks, half
   // hidden behind a taller child's side, 0.7 mm off, turned the carrier's fit
   // by 6.5 mrad (random-165), and the child on its rail seemed to turn on it.
-  // So the marks that most agree on one motion are found first (the motion
-  // of each pair of marks, and those it takes within `outlier_sigmas`), and
-  // the rest are left out of the fit when they are a minority.
+  // So the marks that most agree on one motion are fitted alone.
   const double within = o.outlier_sigmas * o.sigma_m;
-  std::vector<bool> use(n, true);
-  if (n >= 3) {
-    // Each pair's motion, scored by its squared misses, each capped at the
-    // bound (a mark beyond it costs the same however far off).
-    struct Hypothesis {
-      double cost;
-      std::vector<bool> agree;
-      std::size_t count;
-      model::Motion2 motion;
-    };
-    std::vector<Hypothesis> hyps;
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t j = i + 1; j < n; ++j) {
-        const auto two = FitClosedForm({before[i], before[j]}, {after[i], after[j]});
-        if (!two.ok()) continue;
-        Hypothesis h{0, std::vector<bool>(n), 0, two.value->motion};
-        for (std::size_t k = 0; k < n; ++k) {
-          const double r = (Apply(h.motion, before[k]) - after[k]).norm();
-          h.count += h.agree[k] = r <= within;
-          h.cost += std::min(r * r, within * within);
-        }
-        hyps.push_back(std::move(h));
-      }
-    }
-    std::sort(hyps.begin(), hyps.end(),
-              [](const Hypothesis& a, const Hypothesis& b) { return a.cost < b.cost; });
-    // Another set of marks that fits nearly as well leaves it in doubt which
-    // are off: three marks, the one off across the line of another pair,
-    // keep two pairs' distances. Nearly as well: a pair whose distance
-    // changed by d costs d^2 / 2 more than one that kept it, and d's noise is
-    // sqrt(2) sigma, so within 3 of those.
-    const double doubt = 9 * o.sigma_m * o.sigma_m;
-    bool rival = false;
-    for (std::size_t k = 1; k < hyps.size() && hyps[k].cost <= hyps[0].cost + doubt; ++k)
-      rival = rival || hyps[k].agree != hyps[0].agree;
-    const std::size_t best_count = hyps.empty() ? 0 : hyps[0].count;
-    if (best_count >= 2 && 2 * best_count > n && best_count < n && !rival) {
-      use = hyps[0].agree;
-      theta = hyps[0].motion.theta;
-      t[0] = hyps[0].motion.t.x();
-      t[1] = hyps[0].motion.t.y();
-    }
+  const Consensus agree = FindConsensus(before, after, within);
+  const std::vector<bool>& use = agree.use;
+  if (agree.motion) {
+    theta = agree.motion->theta;
+    t[0] = agree.motion->t.x();
+    t[1] = agree.motion->t.y();
   }
-
   ceres::Problem problem;
   for (std::size_t i = 0; i < n; ++i) {
     if (!use[i]) continue;
