@@ -385,6 +385,46 @@ TEST(MarkTrackTest, APatternIsFoundAfreshHoweverFarItTurned) {
                            static_cast<int>(body.marks.size()) + 1));
 }
 
+// A tall child that slides over its carrier hides part of a carrier's mark
+// behind its side: that mark is read some tenths of a millimetre off. Among
+// three marks it must not turn the carrier's robust fit (random-165: a fixed
+// box's fit turned 6.5 mrad as its cylinder slid 12 mm along its rail, and
+// the cylinder seemed to turn on it).
+TEST(MarkTrackTest, ACarrierMarkHalfHiddenByItsTallChildDoesNotTurnTheCarrier) {
+  const scene::Scene s = testing::RandomScene(165);
+  ASSERT_EQ(s.objects.size(), 4u);
+  ASSERT_EQ(s.objects[3].on, s.objects[2].id);  // a tall cylinder on a fixed box
+  const world::Snapshot start = world::SnapshotAtRest(s);
+  world::Snapshot now = start;
+  devices::EmulatedCamera camera([&] { return now; }, s.devices.camera, s.Seed());
+  const std::vector<Body> bodies = {BodyOf(start.solids[2]), BodyOf(start.solids[3])};
+  std::vector<CameraFrame> frames;
+  // The cylinder slides 12 mm along its rail in 2 mm steps; the box stays.
+  for (int step = 0; step <= 6; ++step) {
+    const Eigen::Vector2d along =
+        0.002 * step * s.objects[3].constraint.rail_direction.normalized();
+    now = start;
+    now.solids[3].world_T_body.pretranslate(Eigen::Vector3d(along.x(), along.y(), 0));
+    frames.push_back(camera.Render(now, std::nullopt, step));
+  }
+  const TrackResult r = TrackMarks(frames, bodies);
+  motion::Points2 before, after;
+  r.bodies[0].Pairs(&before, &after);
+  ASSERT_GE(before.size(), 3u) << "the box keeps three marks in view";
+  // The mechanism: one mark moved that did not, so a plain fit turns.
+  double worst = 0;
+  for (std::size_t k = 0; k < before.size(); ++k)
+    worst = std::max(worst, (after[k] - before[k]).norm());
+  EXPECT_GT(worst, 0.0003) << "no mark of the box was read off: the test shows nothing";
+  motion::RobustFitOptions o;
+  o.sigma_m = 3e-5;  // the explorer's residual noise at 1x
+  const auto robust = motion::FitRobust(before, after, o);
+  ASSERT_TRUE(robust.ok()) << robust.error;
+  EXPECT_LT(std::abs(robust.value->motion.theta), 5e-4) << "the box did not turn";
+  for (const auto& p : before)
+    EXPECT_LT((motion::Apply(robust.value->motion, p) - p).norm(), 1e-4) << "nor move";
+}
+
 // The mark noise is measured on two frames of a still scene before the first
 // push. A body that moved between them (or a mark matched to a neighbour's)
 // is not noise: it must not inflate the estimate that every threshold uses.
