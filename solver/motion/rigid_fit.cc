@@ -172,7 +172,6 @@ Consensus FindConsensus(const Points2& before, const Points2& after, double with
   struct Hypothesis {
     double cost;
     std::vector<bool> agree;
-    std::size_t count;
     model::Motion2 motion;
   };
   std::vector<Hypothesis> hyps;
@@ -180,10 +179,10 @@ Consensus FindConsensus(const Points2& before, const Points2& after, double with
     for (std::size_t j = i + 1; j < n; ++j) {
       const auto two = FitClosedForm({before[i], before[j]}, {after[i], after[j]});
       if (!two.ok()) continue;
-      Hypothesis h{0, std::vector<bool>(n), 0, two.value->motion};
+      Hypothesis h{0, std::vector<bool>(n), two.value->motion};
       for (std::size_t k = 0; k < n; ++k) {
         const double r = (Apply(h.motion, before[k]) - after[k]).norm();
-        h.count += h.agree[k] = r <= within;
+        h.agree[k] = r <= within;
         h.cost += std::min(r * r, within * within);
       }
       hyps.push_back(std::move(h));
@@ -200,7 +199,8 @@ Consensus FindConsensus(const Points2& before, const Points2& after, double with
   const double doubt = 0.25 * within * within;
   for (std::size_t k = 1; k < hyps.size() && hyps[k].cost <= hyps[0].cost + doubt; ++k)
     if (hyps[k].agree != hyps[0].agree) return out;
-  const std::size_t count = hyps[0].count;
+  const auto count =
+      static_cast<std::size_t>(std::count(hyps[0].agree.begin(), hyps[0].agree.end(), true));
   if (count < 2 || 2 * count <= n || count == n) return out;
   out.use = hyps[0].agree;
   out.motion = hyps[0].motion;
