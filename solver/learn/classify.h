@@ -313,13 +313,14 @@ struct ClassifyOptions {
   /// finger stays centred on goes its way at its speed, and one the finger
   /// cannot hold there turns off it (random-28: a bounded box, 0.4 mm from
   /// the finger's line, went off at 41 degrees at 46% of the finger and was
-  /// called free at 0.86). Over 120 random scenes at 1x and 3x, the other
-  /// pushes through the centroid that went off at more than 20 degrees ended
-  /// 0.2 friction radii away (a bounded box) or 0.4 and more (free ones).
+  /// called free at 0.86; random-223: 0.12 friction radii off the line, 31
+  /// degrees, 53%, free at 0.91). Over seeds 1-240 at 1x and 3x, the pushes
+  /// through the centroid that went off at more than 20 degrees ended 0.22
+  /// friction radii away or less (bounded boxes) or 0.4 and more (free ones).
   /// A finger with no grip pushes a free body along an oblique face's normal
   /// (random-66 at 3x under it: 0.1 friction radii, 25 degrees, 42%), so the
   /// stop is capped at `off_centre_stop_confidence`.
-  double centred_arm_ratio = 0.1;
+  double centred_arm_ratio = 0.25;
   double centred_heading_rad = 0.52;
   double centred_aside_ratio = 0.6;
   /// Marks that no rigid motion per push explains (the free fit's chi-square

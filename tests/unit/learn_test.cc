@@ -754,6 +754,10 @@ TEST(ClassifyTest, APushThroughTheCentroidThatStayedOnTheFingersLineButWentOffIt
                                 "degrees at 46% of the finger's speed: it slid along a bound"),
       std::string::npos)
       << *v.constraint.reason;
+  // random-223: a bounded box checked back through its centroid ended 0.12
+  // friction radii off the finger's line, 31 degrees off its way at 53%.
+  ExpectBoundedWithTheOtherSideNext(
+      ClassifyByModelSelection({push(0.0047, 31, 0.53)}, box, unchecked));
   // Turned under the finger (0.3 friction radii off its line at the end),
   // nearer the finger's way (as a finger with no grip pushes a free body
   // along an oblique face's normal), or keeping up with the finger: free.
