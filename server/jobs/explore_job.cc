@@ -595,6 +595,16 @@ struct Exploration::Impl {
     // A check that its neighbours keep shorter than the range of a bound
     // would likely miss one: not worth a push (the desk's brick, boxed in
     // by its twin: 12.5 mm).
+    // Across it, a bound is as near: the way with the most room checks it.
+    if (st.verdict.stands_unchecked && !manual && plan.value->travel_m < o.classify.bound_range_m) {
+      for (double turn : {M_PI / 2, -M_PI / 2}) {
+        learn::PushIntent across = intent;
+        across.direction = Rotate(turn, intent.direction);
+        auto alternative = learn::PlanPush(m, target, across, o.planner);
+        if (alternative.ok() && alternative.value->travel_m > plan.value->travel_m)
+          plan = std::move(alternative);
+      }
+    }
     if (st.verdict.stands_unchecked && !manual && plan.value->travel_m < o.classify.bound_range_m) {
       st.given_up = true;
       st.failure = Fmt("its neighbours leave room for only %.1f mm", plan.value->travel_m * 1e3);

@@ -484,6 +484,17 @@ TEST(ExploreTest, ABoundedChildThatSlidShortIsCheckedBackThroughItsCentroid) {
   EXPECT_TRUE(SomePushSays(e, "a push back through its centroid checks it"));
 }
 
+TEST(ExploreTest, ABoundedChildWithNoRoomBackIsCheckedAcross) {
+  // random-229: a bounded box on a free carrier. Pushed with a moment, it
+  // slid 7.8 mm without a stop (free at 0.77); the way back through its
+  // centroid had room for only 12.5 mm, too short to meet most bounds. At
+  // right angles there was room: that check took the carrier along.
+  const scene::Scene s = TestData("random-229-bounded-child-with-no-room-back.json");
+  const Explored e = Explore(s);
+  ExpectArcRight(e, "obj4");
+  EXPECT_TRUE(SomePushSays(e, "took the carrier"));
+}
+
 TEST(ExploreTest, AStackSeenAsOneIsSplitWhenAPushLeavesItsLowerLayerBehind) {
   // random-49: a rail disc on a fixed disc of nearly its radius. From above
   // no step shows, and the scan saw one object; its marks are the top
