@@ -1373,7 +1373,9 @@ struct Exploration::Impl {
               obs.through_centroid
                   ? ahead.norm() > 0 && ahead.normalized().dot(ev.direction) > kNeighbourAheadCos
                   : !obs.blocked || ahead.dot(ev.direction) > 0;
-          if (in_the_way && decompose::ConvexDistance(moved, there) < o.neighbour_contact_m) {
+          const bool touching = decompose::ConvexDistance(moved, there) < o.neighbour_contact_m;
+          if (touching) obs.stopped_touching_neighbour = true;
+          if (in_the_way && touching) {
             if (other_side) {
               as.bounded_by = other.id;
             } else {

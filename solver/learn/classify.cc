@@ -808,6 +808,13 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
             "; stopped only relative to a carrier that moved with it: a free child drags its "
             "carrier too";
       }
+      if (std::all_of(stops.begin(), stops.end(),
+                      [](const PushObservation* p) { return p->stopped_touching_neighbour; }) &&
+          k.confidence > o.touching_stop_confidence) {
+        k.confidence = o.touching_stop_confidence;
+        *k.reason +=
+            "; it touched a neighbour at every stop: turning, it may have jammed against it";
+      }
       CapStopsAFreeBodyCouldMake(stops, shape, o, &k);
       // Hardly moved at all: a bound that near is rare, and a body jammed
       // against a neighbour, or an axis or fixed body that gave a little,
@@ -950,6 +957,8 @@ bool ClassifyOptions::IsValid(std::string* why) const {
     return bad("non_rigid_confidence must be in [0, 1]");
   if (!(dragged_stop_confidence >= 0 && dragged_stop_confidence <= 1))
     return bad("dragged_stop_confidence must be in [0, 1]");
+  if (!(touching_stop_confidence >= 0 && touching_stop_confidence <= 1))
+    return bad("touching_stop_confidence must be in [0, 1]");
   if (!(off_centre_arm_ratio > 0 && std::isfinite(off_centre_arm_ratio)))
     return bad("off_centre_arm_ratio must be finite and > 0");
   if (!(off_centre_stop_confidence >= 0 && off_centre_stop_confidence <= 1))

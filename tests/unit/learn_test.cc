@@ -722,6 +722,53 @@ TEST(ClassifyTest, APushThroughTheCentroidThatPressedHardShortOfTheForceLimitMet
   EXPECT_EQ(push(12.9, true).constraint.type, ConstraintType::kFree);
 }
 
+TEST(ClassifyTest, ABoundSeenOnlyWhereItTouchedANeighbourIsNotSure) {
+  // random-178: a thin free box flush against a rail box swung a corner into
+  // it under a push with a moment, and jammed at the force limit; pushed back
+  // through its centroid, it stopped against the same neighbour. Bounded at
+  // 1.00, and wrong: a bound where a neighbour touches it may be the jam.
+  std::mt19937_64 rng(43);
+  const Eigen::Vector2d c(0.1, 0.05);
+  // (The first push, with a moment, turned it: a slide without a turn both
+  // ways is a rail's.)
+  auto push = [&](const Eigen::Vector2d& way, double slid_m, bool touching) {
+    const bool first = way.x() > 0;
+    PushObservation p = Observe(AboutPoint(first ? 0.1 : 0.0, c, slid_m * way), way, &rng,
+                                first ? c : c + Eigen::Vector2d(0.008, 0));
+    p.through_centroid = !first;
+    p.moment_arm_m = first ? 0.03 : 0.0;
+    p.blocked = true;
+    p.end_speed_ratio = 0.0;
+    p.finger_travel_m = slid_m;
+    p.stopped_touching_neighbour = touching;
+    return p;
+  };
+  const ClassifyOptions o = Options();
+  const Eigen::Vector2d now = c - Eigen::Vector2d(0.004, 0);  // after both pushes
+  const auto sure = ClassifyByModelSelection(
+      {push({1, 0}, 0.008, false), push({-1, 0}, 0.012, false)}, Box(now), o);
+  ASSERT_EQ(sure.constraint.type, ConstraintType::kBounded);
+  EXPECT_GT(sure.constraint.confidence, 0.95);
+  // One stop clear of any neighbour is a bound's own: as sure.
+  EXPECT_GT(ClassifyByModelSelection({push({1, 0}, 0.008, true), push({-1, 0}, 0.012, false)},
+                                     Box(now), o)
+                .constraint.confidence,
+            0.95);
+  const auto touching = ClassifyByModelSelection(
+      {push({1, 0}, 0.008, true), push({-1, 0}, 0.012, true)}, Box(now), o);
+  EXPECT_EQ(touching.constraint.type, ConstraintType::kBounded);
+  EXPECT_NEAR(touching.constraint.confidence, o.touching_stop_confidence, 1e-9);
+  ASSERT_TRUE(touching.constraint.reason);
+  EXPECT_NE(touching.constraint.reason->find("it touched a neighbour at every stop"),
+            std::string::npos)
+      << *touching.constraint.reason;
+  ClassifyOptions bad = o;
+  bad.touching_stop_confidence = 1.5;
+  EXPECT_NE(ClassifyByModelSelection({push({1, 0}, 0.008, true)}, Box(now), bad)
+                .constraint.reason->find("touching_stop_confidence"),
+            std::string::npos);
+}
+
 TEST(ClassifyTest, APushThroughTheCentroidThatStayedOnTheFingersLineButWentOffItMetABound) {
   // random-28: a bounded box checked back through its centroid ended 0.4 mm
   // from the finger's line, its centroid going 41 degrees off the finger's
