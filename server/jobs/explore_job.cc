@@ -593,9 +593,10 @@ struct Exploration::Impl {
       return;
     }
     // A check that its neighbours keep shorter than the range of a bound
-    // would likely miss one: not worth a push (the desk's brick, boxed in
-    // by its twin: 12.5 mm).
-    // Across it, a bound is as near: the way with the most room checks it.
+    // would likely miss one. Across it a bound is as near: the way with the
+    // most room checks it (the desk's brick, boxed in by its twin, has
+    // 12.5 mm back; random-229's bounded child, on a small carrier, too).
+    // Where none has the range, the check is not worth a push.
     if (st.verdict.stands_unchecked && !manual && plan.value->travel_m < o.classify.bound_range_m) {
       for (double turn : {M_PI / 2, -M_PI / 2}) {
         learn::PushIntent across = intent;

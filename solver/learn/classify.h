@@ -88,8 +88,8 @@ struct PushObservation {
   /// A neighbour stopped it, not a bound of its own (the explorer's finding):
   /// the push shows no bound up to there, and says nothing beyond.
   bool stopped_by_neighbour = false;
-  /// It stopped touching a neighbour (the explorer's finding): turning as it
-  /// went, it may have jammed against it.
+  /// It stopped touching a neighbour (the explorer's finding, where a push
+  /// ended slow, blocked, aside or pressed): it may have jammed against it.
   bool stopped_touching_neighbour = false;
   /// How far its carrier moved at the child's centroid during the push (0 on
   /// the floor): a child pushed through its centroid drags its carrier along
@@ -274,9 +274,10 @@ struct ClassifyOptions {
   double dragged_stop_confidence = 0.85;
   /// A bound seen only in stops where it touched a neighbour is no surer
   /// than this: a body turning under a push with a moment can swing a corner
-  /// into a neighbour beside or behind it and jam
-  /// (random-178: a thin free box flush against a rail box, blocked at the
-  /// force limit, bounded at 1.00).
+  /// into a neighbour beside or behind it and jam (random-178: a thin free
+  /// box flush against a rail box, blocked at the force limit, bounded at
+  /// 1.00). Over seeds 1 to 240 at 1x, 6 verdicts were so: 4 true bounds, an
+  /// axis and that free box.
   double touching_stop_confidence = 0.85;
   /// A child pushed through its centroid whose carrier went along by this
   /// share of the finger's travel or more, while the child slid on it by
