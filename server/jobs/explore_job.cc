@@ -563,9 +563,14 @@ struct Exploration::Impl {
     // A push through the centroid along a rail, a bound or a doubted slowdown
     // may be out of reach (a neighbour on the side the finger must come
     // from): one within 40 degrees of it tests the same side (the classifier
-    // pairs pushes within 45 degrees).
+    // pairs pushes within 45 degrees). Along a rail, the other way along it
+    // comes before 40 degrees off it, which jams a rail (random-178 at 3x:
+    // two pushes 40 degrees off each side of its rail, blocked at 1.5 mm,
+    // and the rail called fixed).
     if (!plan.ok() && !manual && intent.kind == learn::PushIntent::Kind::kThroughCentroid) {
-      for (double turn : {0.35, -0.35, 0.7, -0.7}) {
+      const bool rail = st.verdict.next == learn::NextPush::kAlongRail;
+      for (double turn : rail ? std::vector<double>{0.35, -0.35, M_PI, 0.7, -0.7}
+                              : std::vector<double>{0.35, -0.35, 0.7, -0.7}) {
         learn::PushIntent turned = intent;
         turned.direction = Rotate(turn, intent.direction);
         auto alternative = learn::PlanPush(m, target, turned, o.planner);

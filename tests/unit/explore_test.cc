@@ -495,6 +495,18 @@ TEST(ExploreTest, ABoundedChildWithNoRoomBackIsCheckedAcross) {
   EXPECT_TRUE(SomePushSays(e, "took the carrier"));
 }
 
+TEST(ExploreTest, ARailSlidAlongTheOtherWayWhereTheFingerCannotReachItsWay) {
+  // random-178 at 3x noise: a rail box slid 1.7 mm under a push across its
+  // rail. The push along the rail that measures its direction could not be
+  // made from where the finger had to start (a free box stood flush there).
+  // Turned 40 degrees off the rail, it jammed, and so did the next, 40
+  // degrees off the other way: held both ways, fixed at 0.80. Along the
+  // rail the other way it slides 40 mm.
+  const scene::Scene s = TestData("random-178-rail-box-beside-a-flush-free-box-3x-noise.json");
+  const Explored e = Explore(s);
+  ExpectArcRight(e, "obj1");
+}
+
 TEST(ExploreTest, AStackSeenAsOneIsSplitWhenAPushLeavesItsLowerLayerBehind) {
   // random-49: a rail disc on a fixed disc of nearly its radius. From above
   // no step shows, and the scan saw one object; its marks are the top
