@@ -20,6 +20,8 @@ constexpr double kOverhangShare = 0.03;    // a cross-section this much over not
 constexpr int kRimVoxels = 5;           // what a taller neighbour leaves thinner than this is a rim
 constexpr int kOutlineDepthSlices = 3;  // below the ragged top: a slice with an object's outline
 constexpr double kUnderOverhangShare = 0.9;  // a fragment this much under an overhang is its shadow
+constexpr int kBulgeSlices = 2;  // a wider cross-section gone this many slices up was a bulge
+constexpr double kBulgeLeftShare = 0.25;  // "gone": at most this share of its cells beyond remain
 
 double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
@@ -140,6 +142,35 @@ void DropUnderside(int carrier, const SliceMask& column, int k, int k_ref,
       int& own = (*owner)[kk * slice + c];
       if (own == carrier && near_column.in[c] && !near_outline.in[c]) own = -1;
     }
+}
+
+// Whether a cross-section wider than what it stands on (`b_band`: that
+// object's cells below, within the outline band) is only a bulge: the
+// carving leaves ghosts (space no view saw, such as the top view's shadow of
+// a tall stack) clinging to a body's side for a slice or two. kBulgeSlices
+// higher, most of the cells beyond the outline are gone, and the body inside
+// the cross-section's columns (`c_band`) has the outline below again, filling
+// nearly as much. An object that overhangs what carries it is still wider
+// there, however little (random-84: a cylinder 8 mm over its carrier's edge).
+bool IsBulge(const carve::Volume& vol, int k, const std::vector<int>& cells,
+             const SliceMask& c_band, const SliceMask& b_band, std::size_t below_cells) {
+  const int k_up = k + kBulgeSlices;
+  if (k_up >= vol.nz()) return false;
+  const int nx = vol.nx();
+  int beyond = 0, beyond_still = 0;
+  for (int c : cells)
+    if (!b_band.in[c]) ++beyond, beyond_still += carve::IsBody(vol.at(c % nx, c / nx, k_up));
+  if (beyond_still > kBulgeLeftShare * beyond) return false;
+  int up = 0, within = 0;
+  for (int j = 0; j < vol.ny(); ++j)
+    for (int i = 0; i < nx; ++i) {
+      const std::size_t c = static_cast<std::size_t>(j) * nx + i;
+      if (!c_band.in[c] || !carve::IsBody(vol.at(i, j, k_up))) continue;
+      ++up;
+      within += b_band.in[c];
+    }
+  return up >= kPiecesFill * static_cast<double>(below_cells) &&
+         within >= kContinuationShare * static_cast<double>(up);
 }
 
 // What an object holds: its voxels, highest slice and the cells its columns span.
@@ -414,6 +445,7 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
     }
     for (std::size_t comp_i = 0; comp_i < components.size(); ++comp_i) {
       const std::vector<int>& cells = components[comp_i];
+      std::vector<int> bulge;  // its cells that are a bulge's, owned by none
       int assign;
       if (main_of[comp_i] < 0) {
         // Only the floor layer may start an object: anything else with
@@ -428,7 +460,8 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
         const auto& b_cells = below[main];
         for (int c : b_cells) b_mask.in[c] = 1;
         for (int c : cells) c_mask.in[c] = 1;
-        const double c_in_b = ShareWithin(cells, Dilate(b_mask, o.outline_band_voxels));
+        const SliceMask b_band = Dilate(b_mask, o.outline_band_voxels);
+        const double c_in_b = ShareWithin(cells, b_band);
         // The cross-section within the band, made once for every comparison.
         const SliceMask c_band = Dilate(c_mask, o.outline_band_voxels);
         const double b_in_c = ShareWithin(b_cells, c_band);
@@ -444,9 +477,11 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
         };
         // The slice right below may be the ragged, shrunken top of what the
         // cross-section stands on; a few slices lower it shows its outline.
+        // Not in its own first slice, which holds its carrier's ragged top
+        // as well (random-224: a box split in two 3 slices above it).
         auto ref_in_c = [&] {
           const int k_ref = k - kOutlineDepthSlices;
-          if (k_ref < objects[main].k_split) return 1.0;
+          if (k_ref <= objects[main].k_split) return 1.0;
           std::vector<int> ref_cells;
           for (std::size_t c = 0; c < slice; ++c)
             if (owner[k_ref * slice + c] == main) ref_cells.push_back(static_cast<int>(c));
@@ -537,6 +572,11 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
             // Within the outline below, but its corners may overhang.
             DropUnderside(main, c_mask, k, outline_slice(main, k), &owner);
           }
+        } else if (bridged == 0 && IsBulge(vol, k, cells, c_band, b_band, b_cells.size())) {
+          // The same object, less the bulge: its cells beyond the outline go.
+          assign = main;
+          for (int c : cells)
+            if (!b_band.in[c]) bulge.push_back(c);
         } else {
           assign = static_cast<int>(
               objects.size());  // overhanging or bridging: carried by the main support
@@ -545,6 +585,7 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
         }
       }
       for (int c : cells) owner[k * slice + c] = assign;
+      for (int c : bulge) owner[k * slice + c] = -1;
     }
   }
 

@@ -340,6 +340,42 @@ TEST(ScanTest, AChildWhoseShadowMakesItLookFlushStandsOnItsCarrier) {
   EXPECT_LT(nearest, 0.003);
 }
 
+// random-230 (kept as the generator made it): a cylinder 52 mm across and
+// 72 mm tall with a box on it. Two slices of it, 26 to 30 mm up, carry a
+// ghost 16 mm out from its side (space no view saw), so the cross-section
+// there was wider than the cylinder below and began an object that stood on
+// it: one object too many, the box on the wrong carrier. Two slices higher
+// the ghost is gone and the cylinder has its outline again.
+TEST(ScanTest, AGhostOnATallCylindersSideStartsNoObject) {
+  const char* name = "random-230-ghost-spur-on-a-tall-cylinder.json";
+  const auto scored = ScoreDataScene(name);
+  ASSERT_TRUE(scored);
+  EXPECT_TRUE(scored->AllRight(kCentroidTolM, kMinIoU)) << scored->Line(name);
+}
+
+// random-84 (kept as the generator made it): a disc 48 mm across and 12 mm
+// tall on a cylinder 42 mm across, 6 mm off its centre: it overhangs by a
+// crescent, 8 mm at most. It is wider two slices up as well, so it is an
+// object of its own, not a ghost on the cylinder's side (the test above).
+TEST(ScanTest, AChildOverhangingByACrescentIsNotTakenForAGhost) {
+  const char* name = "random-84-cylinder-a-crescent-over-its-carrier.json";
+  const auto scored = ScoreDataScene(name);
+  ASSERT_TRUE(scored);
+  ExpectEveryObjectFoundAndPlaced(*scored, name);
+}
+
+// random-224 (kept as the generator made it): a box on a cylinder. The
+// box's first slice holds the cylinder's ragged top too; compared three
+// slices up with that slice as the outline it stands on, the box looked
+// narrower than itself and was split in two at 49 mm. An object's own first
+// slice is not its outline.
+TEST(ScanTest, AChildIsNotSplitAboveItsRaggedFirstSlice) {
+  const char* name = "random-224-box-on-a-cylinder-above-its-ragged-first-slice.json";
+  const auto scored = ScoreDataScene(name);
+  ASSERT_TRUE(scored);
+  EXPECT_TRUE(scored->AllRight(kCentroidTolM, kMinIoU)) << scored->Line(name);
+}
+
 TEST(ScanTest, AllInvalidRangeImagesFailWithAReason) {
   scene::Scene s = scene::DefaultScene();
   s.devices.range_sensor.dropout = 1.0;
