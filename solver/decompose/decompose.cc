@@ -22,6 +22,8 @@ constexpr int kOutlineDepthSlices = 3;  // below the ragged top: a slice with an
 constexpr double kUnderOverhangShare = 0.9;  // a fragment this much under an overhang is its shadow
 constexpr int kBulgeSlices = 2;  // a wider cross-section gone this many slices up was a bulge
 constexpr double kBulgeLeftShare = 0.25;  // "gone": at most this share of its cells beyond remain
+constexpr int kFootSlices = 5;            // a child's foot, wider than the rest: at most this tall
+constexpr int kFootBandVoxels = 4;        // and at most this much wider
 
 double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
@@ -381,6 +383,25 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
     return b.overhangs ? std::min(k - 1, b.k_base + kOverhangRaggedSlices) : b.k_base;
   };
 
+  // Whether object `ob`, begun on a carrier a few slices below k, is only the
+  // foot of the cross-section `column` at k: the carving leaves a child's
+  // lowest slices wider than the rest (the carrier's top, seen at grazing
+  // angles, keeps a band of body beside it), and when that foot was more
+  // than the outline band wider, the rest of the child was taken for an
+  // object standing on it (random-214, 216, 219: a layer 9 mm tall under a
+  // box or a cylinder). Its own first slice, which holds the carrier's ragged
+  // top, does not count.
+  auto is_foot_of = [&](int ob, int k, const SliceMask& column) {
+    const Building& b = objects[ob];
+    if (b.parent < 0 || k - b.k_split < 2 || k - b.k_split > kFootSlices) return false;
+    const SliceMask near = Dilate(column, kFootBandVoxels);
+    int n = 0, within = 0;
+    for (int kk = b.k_split + 1; kk < k; ++kk)
+      for (std::size_t c = 0; c < slice; ++c)
+        if (owner[kk * slice + c] == ob) ++n, within += near.in[c];
+    return n > 0 && within >= kContinuationShare * n;
+  };
+
   std::vector<int> comp(slice);
   for (int k = 0; k < nz; ++k) {
     // Connected cross-sections of this slice (8-connected: a corner cell
@@ -498,6 +519,8 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
           // sees under an overhang, so the carving of its underside is ragged
           // and the cross-section grows and shrinks for a few slices.
           assign = main;
+        } else if (bridged == 0 && c_in_b >= kContinuationShare && is_foot_of(main, k, c_mask)) {
+          assign = main;  // the object going on above its foot
         } else if (bridged == 0 && c_in_b >= kContinuationShare) {
           // Smaller than what is below: standing on it, or a taller neighbour
           // flush against its outline.

@@ -364,6 +364,21 @@ TEST(ScanTest, AChildOverhangingByACrescentIsNotTakenForAGhost) {
   ExpectEveryObjectFoundAndPlaced(*scored, name);
 }
 
+// Kept as the generator made them: random-216, a cylinder 40 mm across and
+// 35 mm tall on a box; random-214, a box 46 x 48 mm and 40 mm tall on a box.
+// The carving leaves a child's lowest slices wider than the rest: the
+// carrier's top, which the side views meet at grazing angles, keeps a band
+// of body beside the child. That foot, 9 mm tall, was taken for an object of
+// its own and the rest of the child for one standing on it.
+TEST(ScanTest, AChildsWideFootIsNotAnObjectUnderIt) {
+  for (const char* name : {"random-216-cylinder-on-a-box-with-a-wide-foot.json",
+                           "random-214-box-on-a-box-with-a-wide-foot.json"}) {
+    const auto scored = ScoreDataScene(name);
+    ASSERT_TRUE(scored);
+    ExpectEveryObjectFoundAndPlaced(*scored, name);
+  }
+}
+
 // random-224 (kept as the generator made it): a box on a cylinder. The
 // box's first slice holds the cylinder's ragged top too; compared three
 // slices up with that slice as the outline it stands on, the box looked
