@@ -560,6 +560,20 @@ struct Exploration::Impl {
     }
     std::optional<Stopwatch> plan_watch(std::in_place, &timing.plan_s);
     auto plan = learn::PlanPush(m, target, intent, o.planner);
+    // The intent turned by each of `turns` in order, planned: the first that
+    // can be reached replaces `plan`, or with `most_room`, each that has more
+    // travel than it.
+    auto plan_turned = [&](const std::vector<double>& turns, bool most_room) {
+      for (double turn : turns) {
+        learn::PushIntent turned = intent;
+        turned.direction = Rotate(turn, intent.direction);
+        auto alternative = learn::PlanPush(m, target, turned, o.planner);
+        if (!alternative.ok() || (most_room && alternative.value->travel_m <= plan.value->travel_m))
+          continue;
+        plan = std::move(alternative);
+        if (!most_room) return;
+      }
+    };
     // A push through the centroid along a rail, a bound or a doubted slowdown
     // may be out of reach (a neighbour on the side the finger must come
     // from): one within 40 degrees of it tests the same side (the classifier
@@ -569,16 +583,9 @@ struct Exploration::Impl {
     // and the rail called fixed).
     if (!plan.ok() && !manual && intent.kind == learn::PushIntent::Kind::kThroughCentroid) {
       const bool rail = st.verdict.next == learn::NextPush::kAlongRail;
-      for (double turn : rail ? std::vector<double>{0.35, -0.35, M_PI, 0.7, -0.7}
-                              : std::vector<double>{0.35, -0.35, 0.7, -0.7}) {
-        learn::PushIntent turned = intent;
-        turned.direction = Rotate(turn, intent.direction);
-        auto alternative = learn::PlanPush(m, target, turned, o.planner);
-        if (alternative.ok()) {
-          plan = std::move(alternative);
-          break;
-        }
-      }
+      plan_turned(rail ? std::vector<double>{0.35, -0.35, M_PI, 0.7, -0.7}
+                       : std::vector<double>{0.35, -0.35, 0.7, -0.7},
+                  false);
     }
     plan_watch.reset();
     if (manual && manual->start) {
@@ -602,16 +609,12 @@ struct Exploration::Impl {
     // most room checks it (the desk's brick, boxed in by its twin, has
     // 12.5 mm back; random-229's bounded child, on a small carrier, too).
     // Where none has the range, the check is not worth a push.
-    if (st.verdict.stands_unchecked && !manual && plan.value->travel_m < o.classify.bound_range_m) {
-      for (double turn : {M_PI / 2, -M_PI / 2}) {
-        learn::PushIntent across = intent;
-        across.direction = Rotate(turn, intent.direction);
-        auto alternative = learn::PlanPush(m, target, across, o.planner);
-        if (alternative.ok() && alternative.value->travel_m > plan.value->travel_m)
-          plan = std::move(alternative);
-      }
-    }
-    if (st.verdict.stands_unchecked && !manual && plan.value->travel_m < o.classify.bound_range_m) {
+    auto check_too_short = [&] {
+      return st.verdict.stands_unchecked && !manual &&
+             plan.value->travel_m < o.classify.bound_range_m;
+    };
+    if (check_too_short()) plan_turned({M_PI / 2, -M_PI / 2}, true);
+    if (check_too_short()) {
       st.given_up = true;
       st.failure = Fmt("its neighbours leave room for only %.1f mm", plan.value->travel_m * 1e3);
       return;
