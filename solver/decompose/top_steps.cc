@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 
 namespace hv::decompose {
@@ -20,6 +21,43 @@ double RobustSigma(const std::vector<double>& v) {
   dev.reserve(v.size());
   for (double x : v) dev.push_back(std::abs(x - m));
   return 1.4826 * Median(dev);
+}
+
+// Each return's height as the median of the returns within `radius` of it
+// (in xy, itself included). At 3x the range noise, 0.9 mm, is more than the
+// quarter of a 3 mm step that a level's spread may be (random-146 at 3x:
+// boxes 37.0 and 40.1 mm tall, flush, stayed one part). A median keeps a
+// straight step edge sharp, and a slope a slope. The levels are found and
+// judged on these heights; the line is drawn through the returns' own.
+std::vector<double> MedianHeights(const std::vector<Eigen::Vector2d>& xy,
+                                  const std::vector<double>& z, double radius) {
+  const int n = static_cast<int>(xy.size());
+  if (n == 0 || !(radius > 0)) return z;
+  Eigen::Vector2d lo = xy[0];
+  for (const auto& q : xy) lo = lo.cwiseMin(q);
+  auto cell_of = [&](const Eigen::Vector2d& q) {
+    return Eigen::Vector2i(static_cast<int>(std::floor((q.x() - lo.x()) / radius)),
+                           static_cast<int>(std::floor((q.y() - lo.y()) / radius)));
+  };
+  std::map<std::pair<int, int>, std::vector<int>> cells;
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector2i c = cell_of(xy[k]);
+    cells[{c.x(), c.y()}].push_back(k);
+  }
+  std::vector<double> out(n), near;
+  for (int k = 0; k < n; ++k) {
+    near.clear();
+    const Eigen::Vector2i c = cell_of(xy[k]);
+    for (int di = -1; di <= 1; ++di)
+      for (int dj = -1; dj <= 1; ++dj) {
+        const auto it = cells.find({c.x() + di, c.y() + dj});
+        if (it == cells.end()) continue;
+        for (int m : it->second)
+          if ((xy[m] - xy[k]).squaredNorm() <= radius * radius) near.push_back(z[m]);
+      }
+    out[k] = Median(near);
+  }
+  return out;
 }
 
 struct Line {
@@ -104,6 +142,7 @@ bool TopStepOptions::IsValid(std::string* why) const {
   if (!(window_below_voxels > 0) || !(window_above_voxels >= 0))
     return bad("top step window_below_voxels must be > 0 and window_above_voxels >= 0");
   if (!(edge_margin_voxels >= 0)) return bad("top step edge_margin_voxels must be >= 0");
+  if (!(median_radius_voxels >= 0)) return bad("top step median_radius_voxels must be >= 0");
   if (min_points < 3) return bad("top step min_points must be >= 3");
   if (!(min_share > 0 && min_share < 0.5)) return bad("top step min_share must be in (0, 0.5)");
   if (!(max_misplaced_share >= 0 && max_misplaced_share < 0.5))
@@ -130,11 +169,24 @@ std::vector<TopStep> SplitFlushSteps(const std::vector<Eigen::Vector3d>& top_poi
       if (!PolygonContains(whole.footprint, q.head<2>()) ||
           DistanceToOutline(whole.footprint, q.head<2>()) < o.edge_margin_voxels * voxel_m)
         continue;
+      // Nor those on the top of a neighbour (on the same carrier) that the
+      // outline reaches over: a neighbour already found is no level of this
+      // one (random-109 at 3x: a box's hull took in its flush, taller
+      // neighbour's top). A part it carries may be a level of it: a ragged
+      // top can start one (random-161).
+      const auto on_other = [&](const Part& other) {
+        return &other != &parts[i] && other.parent == whole.parent &&
+               std::abs(q.z() - other.top_height) < voxel_m &&
+               PolygonContains(other.footprint, q.head<2>());
+      };
+      if (std::any_of(parts.begin(), parts.end(), on_other)) continue;
       xy.push_back(q.head<2>());
       z.push_back(q.z());
     }
     const int n = static_cast<int>(z.size());
     if (n < 2 * o.min_points) continue;
+    const std::vector<double> raw_z = z;
+    z = MedianHeights(xy, z, o.median_radius_voxels * voxel_m);
     // Two levels by 2-means on the heights.
     double lo = *std::min_element(z.begin(), z.end()), hi = *std::max_element(z.begin(), z.end());
     std::vector<char> high(n, 0);
@@ -162,7 +214,11 @@ std::vector<TopStep> SplitFlushSteps(const std::vector<Eigen::Vector3d>& top_poi
     if (gap < o.min_step_m || RobustSigma(z_high) > 0.25 * gap || RobustSigma(z_low) > 0.25 * gap)
       continue;
     // On either side of one straight line (flush faces are planes).
-    const Line line = BestLine(xy, high);
+    // (Drawn through median heights, a step along the returns' grid rows
+    // came out a degree off: the grid, not the noise, then decides.)
+    std::vector<char> raw_high(n);
+    for (int k = 0; k < n; ++k) raw_high[k] = raw_z[k] > 0.5 * (high_m + low_m);
+    const Line line = BestLine(xy, raw_high);
     if (line.misplaced > o.max_misplaced_share * n) continue;
     Part up = HalfOf(whole, -line.normal, -line.offset, high_m, voxel_m);
     Part down = HalfOf(whole, line.normal, line.offset, low_m, voxel_m);

@@ -5,8 +5,9 @@
 // than two voxels (4.7 mm) are one cross-section in every slice but the
 // ragged top: the decomposition keeps them as one part (random-6: boxes of
 // 39.5 and 35.3 mm along a 96 mm side). The top view's range image resolves
-// the step (0.3 mm noise): the part's top shows two flat levels, each on its
-// own side of a straight line. Such a part is split along that line into two
+// the step (0.3 mm noise; at 3x, 0.9 mm, on the median height of the returns
+// around each): the part's top shows two flat levels, each on its own side of
+// a straight line. Such a part is split along that line into two
 // parts on the same carrier, adjacent to each other. Same-height neighbours
 // show one level and stay one part: only a push tells them apart (paper 6.1).
 
@@ -24,6 +25,7 @@ struct TopStepOptions {
   double window_below_voxels = 3.0;   ///< returns down to this far below a part's top count
   double window_above_voxels = 2.5;   ///< and up to this far above it (a child is 10 mm higher)
   double edge_margin_voxels = 1.0;    ///< returns this near a top's outline do not count
+  double median_radius_voxels = 1.0;  ///< each height the median of the returns this near it
   int min_points = 40;                ///< returns on each level, at least
   double min_share = 0.1;             ///< and this share of the part's returns
   double max_misplaced_share = 0.05;  ///< returns on the wrong side of the line, at most

@@ -218,6 +218,30 @@ TEST(ScanTest, FlushBoxesALittleDifferentInHeightAreSplitByTheTopView) {
   }
 }
 
+// Kept as the generator made them, at 3x noise. random-146: boxes 37.0 and
+// 40.1 mm tall flush along a 66 mm side; the range noise, 0.9 mm, spread
+// each level more than a quarter of the 3.1 mm step, and they stayed one part
+// (median heights spread less). random-109: a box 26 mm wide and 45.3 mm tall,
+// flush beside one 41.4 mm tall, is a part of its own, but the lower box's
+// hull reached over its top, and once levels were judged on median heights,
+// its top was taken for a higher level of the lower box: a third box. A
+// neighbour's top is no level of another part. (random-146's largest
+// centroid error, 4.3 mm, is another pair's: a low box flush with a taller
+// one keeps some of its edge.)
+TEST(ScanTest, AStepOfThreeMillimetresAtThreeTimesTheNoiseSplitsOnlyTheBoxesItParts) {
+  const auto split = ScoreDataScene("random-146-flush-boxes-3-mm-apart-3x-noise.json");
+  ASSERT_TRUE(split);
+  EXPECT_EQ(split->found_objects, split->expected_objects);
+  EXPECT_EQ(split->matched, split->expected_objects);
+  EXPECT_EQ(split->parents_right, split->expected_objects);
+  EXPECT_TRUE(split->adjacency_right && split->free_arcs_right);
+  EXPECT_LT(split->max_centroid_error_m, 0.005);
+  const char* name = "random-109-box-beside-a-taller-flush-one-3x-noise.json";
+  const auto kept = ScoreDataScene(name);
+  ASSERT_TRUE(kept);
+  ExpectEveryObjectFoundAndPlaced(*kept, name);
+}
+
 // A taller box flush beside a low one whose top the carving left ragged:
 // the slice pass started a part a layer thick on the low box's top, and the
 // taller box, flush with that part, split from it and so stood on the low box

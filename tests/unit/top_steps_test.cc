@@ -88,6 +88,32 @@ TEST(TopStepTest, TwoLevelsSplitAlongTheirStepInAnyDirection) {
   }
 }
 
+// At 3x the sensor's noise (0.9 mm) a step just over the 3 mm least is found
+// too: the levels are judged on median heights, whose spread is a fraction
+// of the returns' own (random-146 at 3x: boxes 37.0 and 40.1 mm tall, flush,
+// stayed one part).
+TEST(TopStepTest, AThreeMillimetreStepIsFoundAtThreeTimesTheNoise) {
+  std::mt19937 rng(19);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), unit(0, 1);
+  for (int trial = 0; trial < 10; ++trial) {
+    const double a = angle(rng);
+    const Eigen::Vector2d u(std::cos(a), std::sin(a));
+    const Eigen::Vector2d c(0.2 * unit(rng) - 0.1, 0.2 * unit(rng) - 0.1);
+    const double high = 0.02 + 0.04 * unit(rng), step = 0.0031 + 0.0004 * unit(rng);
+    const Polygon2 outline = Rect(c, u, 0.04, 0.03);
+    auto z_at = [&](const Eigen::Vector2d& p) { return (p - c).dot(u) > 0 ? high : high - step; };
+    Decomposition d = OnePart(outline, kVoxelM * std::ceil(high / kVoxelM));
+    const auto steps = Split(Returns(outline, z_at, 0.0009, rng), &d);
+    ASSERT_EQ(steps.size(), 1u) << "trial " << trial << ", step " << step * 1e3 << " mm";
+    const TopStep& s = steps[0];
+    EXPECT_GT(s.normal.dot(u), std::cos(M_PI / 180)) << "trial " << trial;
+    // The line passes through the step where the boxes are, within a pixel.
+    EXPECT_NEAR(s.normal.dot(c), s.offset, kPixelM) << "trial " << trial;
+    EXPECT_NEAR(s.high_m, high, 0.0005) << "trial " << trial;
+    EXPECT_NEAR(s.low_m, high - step, 0.0005) << "trial " << trial;
+  }
+}
+
 TEST(TopStepTest, AFlatTopIsLeftWhole) {
   std::mt19937 rng(11);
   for (const double sigma : {0.0003, 0.0009, 0.0015}) {
@@ -103,16 +129,18 @@ TEST(TopStepTest, AFlatTopIsLeftWhole) {
 }
 
 // A slope is not two levels: a 6 mm rise across a top splits by height into
-// two groups as wide as the gap between them.
+// two groups as wide as the gap between them, median heights or not.
 TEST(TopStepTest, ASlopedTopIsLeftWhole) {
   std::mt19937 rng(13);
   const Polygon2 outline = Rect({0, 0}, {1, 0}, 0.04, 0.03);
-  Decomposition d = OnePart(outline, 0.035);
-  const auto steps = Split(
-      Returns(
-          outline, [](const Eigen::Vector2d& p) { return 0.032 + 0.075 * p.x(); }, 0.0003, rng),
-      &d);
-  EXPECT_TRUE(steps.empty());
+  for (const double sigma : {0.0003, 0.0009}) {
+    Decomposition d = OnePart(outline, 0.035);
+    const auto steps = Split(
+        Returns(
+            outline, [](const Eigen::Vector2d& p) { return 0.032 + 0.075 * p.x(); }, sigma, rng),
+        &d);
+    EXPECT_TRUE(steps.empty()) << "sigma " << sigma;
+  }
 }
 
 // Two levels that no straight line parts (a low ring round a raised middle,
@@ -173,6 +201,10 @@ TEST(TopStepTest, BadOptionsAreRefusedByName) {
   o.max_misplaced_share = 0.7;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("max_misplaced_share"), std::string::npos);
+  o = {};
+  o.median_radius_voxels = -1;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("median_radius_voxels"), std::string::npos);
 }
 
 }  // namespace
