@@ -50,6 +50,20 @@ void ExpectEveryObjectFoundAndPlaced(const hv::testing::ScanScore& score, const 
   EXPECT_LT(score.max_centroid_error_m, 0.003) << name;
 }
 
+// A scene kept in tests/data/, scanned and scored: every object found and
+// placed (see above), or all of it right (AllRight at the 2 mm tolerance).
+void ExpectDataSceneFoundAndPlaced(const std::string& file) {
+  const auto scored = ScoreDataScene(file);
+  ASSERT_TRUE(scored);
+  ExpectEveryObjectFoundAndPlaced(*scored, file);
+}
+
+void ExpectDataSceneAllRight(const std::string& file) {
+  const auto scored = ScoreDataScene(file);
+  ASSERT_TRUE(scored);
+  EXPECT_TRUE(scored->AllRight(kCentroidTolM, kMinIoU)) << scored->Line(file);
+}
+
 // How far (m, in 3-D) a found mark lies from the nearest true one.
 double DistanceToNearestTrueMark(const world::Snapshot& truth, const Eigen::Vector3d& m) {
   double best = INFINITY;
@@ -237,9 +251,7 @@ TEST(ScanTest, AStepOfThreeMillimetresAtThreeTimesTheNoiseSplitsOnlyTheBoxesItPa
   EXPECT_TRUE(split->adjacency_right && split->free_arcs_right);
   EXPECT_LT(split->max_centroid_error_m, 0.005);
   const char* name = "random-109-box-beside-a-taller-flush-one-3x-noise.json";
-  const auto kept = ScoreDataScene(name);
-  ASSERT_TRUE(kept);
-  ExpectEveryObjectFoundAndPlaced(*kept, name);
+  ExpectDataSceneFoundAndPlaced(name);
 }
 
 // A taller box flush beside a low one whose top the carving left ragged:
@@ -250,9 +262,7 @@ TEST(ScanTest, AStepOfThreeMillimetresAtThreeTimesTheNoiseSplitsOnlyTheBoxesItPa
 TEST(ScanTest, ATallerBoxBesideARaggedLowTopStandsOnTheFloor) {
   for (const char* name :
        {"random-21-taller-beside-ragged-top.json", "random-27-flush-pairs.json"}) {
-    const auto scored = ScoreDataScene(name);
-    ASSERT_TRUE(scored);
-    ExpectEveryObjectFoundAndPlaced(*scored, name);
+    ExpectDataSceneFoundAndPlaced(name);
   }
 }
 
@@ -263,9 +273,7 @@ TEST(ScanTest, ATallerBoxBesideARaggedLowTopStandsOnTheFloor) {
 // scan found 11 objects for 6. Now every object is found once, on the right
 // carrier.
 TEST(ScanTest, AnOverhangAndAGapInACrossSectionStartNoObject) {
-  const auto scored = ScoreDataScene("random-10-overhang.json");
-  ASSERT_TRUE(scored);
-  ExpectEveryObjectFoundAndPlaced(*scored, "random-10-overhang.json");
+  ExpectDataSceneFoundAndPlaced("random-10-overhang.json");
 }
 
 // random-23 (kept as the generator made it): a box with a taller cylinder
@@ -275,9 +283,7 @@ TEST(ScanTest, AnOverhangAndAGapInACrossSectionStartNoObject) {
 // the shadow stayed body: a ghost beside the stack that joined the box's top
 // and started an object 12 mm below the real contact plane.
 TEST(ScanTest, ATallStackNearACornerCastsNoGhost) {
-  const auto scored = ScoreDataScene("random-23-stack-near-a-corner.json");
-  ASSERT_TRUE(scored);
-  EXPECT_TRUE(scored->AllRight(kCentroidTolM, kMinIoU)) << scored->Line("random-23");
+  ExpectDataSceneAllRight("random-23-stack-near-a-corner.json");
 }
 
 // A child wider than its carrier on one side and flush with it on another
@@ -326,9 +332,7 @@ TEST(ScanTest, AChildOverhangingItsCarrierOnOneSideStandsOnIt) {
 // with the cylinder's outline a few slices down too.
 TEST(ScanTest, AChildNearlyAsWideAsItsCarriersRaggedTopIsAnObjectOfItsOwn) {
   const char* name = "random-39-box-on-a-cylinder-nearly-as-wide-3x-noise.json";
-  const auto scored = ScoreDataScene(name);
-  ASSERT_TRUE(scored);
-  ExpectEveryObjectFoundAndPlaced(*scored, name);
+  ExpectDataSceneFoundAndPlaced(name);
 }
 
 // random-35 (kept as the generator made it): a cylinder 44 mm across on a box
@@ -372,9 +376,7 @@ TEST(ScanTest, AChildWhoseShadowMakesItLookFlushStandsOnItsCarrier) {
 // the ghost is gone and the cylinder has its outline again.
 TEST(ScanTest, AGhostOnATallCylindersSideStartsNoObject) {
   const char* name = "random-230-ghost-spur-on-a-tall-cylinder.json";
-  const auto scored = ScoreDataScene(name);
-  ASSERT_TRUE(scored);
-  EXPECT_TRUE(scored->AllRight(kCentroidTolM, kMinIoU)) << scored->Line(name);
+  ExpectDataSceneAllRight(name);
 }
 
 // random-84 (kept as the generator made it): a disc 48 mm across and 12 mm
@@ -383,9 +385,7 @@ TEST(ScanTest, AGhostOnATallCylindersSideStartsNoObject) {
 // object of its own, not a ghost on the cylinder's side (the test above).
 TEST(ScanTest, AChildOverhangingByACrescentIsNotTakenForAGhost) {
   const char* name = "random-84-cylinder-a-crescent-over-its-carrier.json";
-  const auto scored = ScoreDataScene(name);
-  ASSERT_TRUE(scored);
-  ExpectEveryObjectFoundAndPlaced(*scored, name);
+  ExpectDataSceneFoundAndPlaced(name);
 }
 
 // Kept as the generator made them: random-216, a cylinder 40 mm across and
@@ -397,9 +397,7 @@ TEST(ScanTest, AChildOverhangingByACrescentIsNotTakenForAGhost) {
 TEST(ScanTest, AChildsWideFootIsNotAnObjectUnderIt) {
   for (const char* name : {"random-216-cylinder-on-a-box-with-a-wide-foot.json",
                            "random-214-box-on-a-box-with-a-wide-foot.json"}) {
-    const auto scored = ScoreDataScene(name);
-    ASSERT_TRUE(scored);
-    ExpectEveryObjectFoundAndPlaced(*scored, name);
+    ExpectDataSceneFoundAndPlaced(name);
   }
 }
 
@@ -410,9 +408,7 @@ TEST(ScanTest, AChildsWideFootIsNotAnObjectUnderIt) {
 // slice is not its outline.
 TEST(ScanTest, AChildIsNotSplitAboveItsRaggedFirstSlice) {
   const char* name = "random-224-box-on-a-cylinder-above-its-ragged-first-slice.json";
-  const auto scored = ScoreDataScene(name);
-  ASSERT_TRUE(scored);
-  EXPECT_TRUE(scored->AllRight(kCentroidTolM, kMinIoU)) << scored->Line(name);
+  ExpectDataSceneAllRight(name);
 }
 
 TEST(ScanTest, AllInvalidRangeImagesFailWithAReason) {
