@@ -285,6 +285,10 @@ double CarriedSigma(const Eigen::Matrix3d& c, const motion::Points2& points) {
   return std::sqrt(std::max(0.0, worst));
 }
 
+// A check pushed the same way as the slide it checks must go at least this
+// far to tell a bound's stop from a graze, even where the bound's reach left
+// is less.
+constexpr double kMinCheckAheadM = 0.005;
 // A carrier's mark nearer than this to its child's footprint may be covered
 // by the child when it moves (or by the finger that pushes it).
 constexpr double kMarksClearOfChildM = 0.010;
@@ -604,6 +608,33 @@ struct Exploration::Impl {
       st.failure = plan.error;
       return;
     }
+    // A check back that its neighbours keep short of where a bound on the
+    // far side may lie cannot exclude one; the same way again, a bound on
+    // the near side stops it within what is left of a bound's reach. The
+    // way that covers more of what it must is taken (random-445: a bounded
+    // box that slowed at 8 mm out had 12.5 mm of room back, slid it all, and
+    // was called free). Back is first: it finds both limits at once.
+    std::string check_note;  // why a check went the same way as the slide it checks
+    if (plan.ok() && !manual && st.verdict.next == learn::NextPush::kBoundedSide &&
+        st.verdict.check_offset) {
+      const Eigen::Vector2d way = st.verdict.next_direction;
+      const double range = o.classify.bound_range_m;
+      const double back_needs = learn::BoundReach(*st.verdict.check_offset, way, range);
+      const double ahead_needs =
+          std::max(learn::BoundReach(*st.verdict.check_offset, -way, range), kMinCheckAheadM);
+      if (plan.value->travel_m < back_needs) {
+        learn::PushIntent ahead = intent;
+        ahead.direction = -intent.direction;
+        auto again = learn::PlanPush(m, target, ahead, o.planner);
+        if (again.ok() && again.value->travel_m / ahead_needs > plan.value->travel_m / back_needs) {
+          check_note =
+              Fmt("checked the same way again: back, %.1f mm of room fell short of the "
+                  "%.1f mm a bound there may lie at, and ahead one lies within %.1f mm",
+                  plan.value->travel_m * 1e3, back_needs * 1e3, ahead_needs * 1e3);
+          plan = std::move(again);
+        }
+      }
+    }
     // A check that its neighbours keep shorter than the range of a bound
     // would likely miss one. Across it a bound is as near: the way with the
     // most room checks it (the desk's brick, boxed in by its twin, has
@@ -758,6 +789,7 @@ struct Exploration::Impl {
     std::map<std::string, Seen> seen;
     std::vector<std::string> split_pieces;
     std::vector<std::string> mark_notes;  // marks given back to the body they are on
+    if (!check_note.empty()) mark_notes.push_back(check_note);
     learn::SecondMotionOptions second;
     second.sigma_m = sigma_res;
     second.relative_error = o.classify.scale_error;  // the error the classifier allows for too

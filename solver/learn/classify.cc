@@ -725,6 +725,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         v.settled = false;
         v.next = NextPush::kBoundedSide;
         v.next_direction = -doubt->direction;
+        v.check_offset = -at.front();
         k.reason = "slowed to " + std::to_string(static_cast<int>(100 * doubt->end_speed_ratio)) +
                    "% of the finger's speed: a bound or a turn; checking with a push back "
                    "through its centroid";
@@ -748,6 +749,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
           v.next = NextPush::kBoundedSide;
           v.next_direction = -u.back()->direction;
           v.stands_unchecked = true;
+          v.check_offset = -at.front();
           char buf[160];
           std::snprintf(buf, sizeof buf,
                         "slid only %.1f mm without a stop, so bounded at %.0f%%: a push back "
@@ -892,6 +894,17 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
 }
 
 }  // namespace
+
+double BoundReach(const Eigen::Vector2d& offset, const Eigen::Vector2d& direction,
+                  double bound_range_m) {
+  double reach = kInf;
+  for (int i = 0; i < 2; ++i) {
+    if (std::abs(direction[i]) < 1e-9) continue;
+    const double room = bound_range_m - std::copysign(1.0, direction[i]) * offset[i];
+    reach = std::min(reach, std::max(0.0, room) / std::abs(direction[i]));
+  }
+  return reach;
+}
 
 bool ClassifyOptions::IsValid(std::string* why) const {
   auto bad = [&](const char* w) {

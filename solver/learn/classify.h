@@ -370,10 +370,23 @@ struct Verdict {
   /// Unsettled, but the constraint stands as it is (with its confidence) if
   /// the next push cannot be made: that push only checks it.
   bool stands_unchecked = false;
+  /// A check of a slowdown or of a short slide (kBoundedSide on a body not
+  /// yet bounded): where the body now stands from where the scan saw it
+  /// (parent frame, as `next_direction`). With BoundReach it tells how far a
+  /// check must slide to pass any bound back, and how soon one the same way
+  /// again meets the near bound.
+  std::optional<Eigen::Vector2d> check_offset;
   /// BIC of fixed, rail, axis, free (model selection only; +inf when not fitted).
   std::array<double, 4> bic{};
   int usable_pushes = 0;
 };
+
+/// How far along `direction` from `offset` a body may slide before a bound
+/// stops it, at most, when its bounds lie within `bound_range_m` of the
+/// origin on each axis (a box about where the scan saw it): the least over
+/// the axes the direction has a part along. 0 where it is already past one.
+double BoundReach(const Eigen::Vector2d& offset, const Eigen::Vector2d& direction,
+                  double bound_range_m);
 
 Verdict ClassifyByModelSelection(const std::vector<PushObservation>& pushes,
                                  const ChildShape& shape, const ClassifyOptions& options = {});

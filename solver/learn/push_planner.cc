@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "solver/decompose/decompose.h"
@@ -93,6 +94,12 @@ bool MayBeRound(const Polygon2& fp) {
   return r.circle_fill > 0.80 || r.rect_fill < 0.875;
 }
 
+// How far a push's start is slid to see whether it nears a neighbour it
+// stands against, and by how much nearer it may come (the footprints' own
+// roughness).
+constexpr double kStartSlideM = 0.002;
+constexpr double kNearerM = 0.0002;
+
 Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const PushIntent& intent,
                           const PlannerOptions& o) {
   using R = Result<PushPlan>;
@@ -176,15 +183,40 @@ Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const Pu
     for (const auto& ob : obstacles)
       for (double s = 0; s <= o.standoff_m + 1e-9; s += 0.002)
         if (Distance(ob.footprint, start + s * d) <= r + o.clearance_m) return;
-    // The object, moved by the push, stays in its free space and off its neighbours.
+    // The object, moved by the push, stays in its free space and off its
+    // neighbours on the way there too: the hull it sweeps (random-413: a free
+    // box pushed 50 mm past a flush neighbour's corner, clear of it only at
+    // the end, took it along).
     bool keeps = true;
     const Eigen::Vector2d shift = (intent.travel_m + 0.005) * d;
     Polygon2 moved = fp;
     for (auto& p : moved) p += shift;
     if (support->free_space && support->free_space->size() >= 3)
       for (const auto& p : moved) keeps = keeps && PolygonContains(*support->free_space, p);
-    for (const auto& ob : obstacles)
-      keeps = keeps && decompose::ConvexDistance(moved, ob.footprint) > o.clearance_m;
+    Polygon2 swept = fp;
+    swept.insert(swept.end(), moved.begin(), moved.end());
+    swept = decompose::ConvexHull(std::move(swept));
+    // One it already stands against must not come nearer as it starts (or,
+    // touching it, go into it: clear of it a little back, not a little on).
+    // The distance between convex shapes, one sliding, is convex in the
+    // slide, so it comes no nearer later either; one it slides along stays
+    // touching both ways, and only the end is checked.
+    Polygon2 ahead = fp, back = fp;
+    for (auto& p : ahead) p += kStartSlideM * d;
+    for (auto& p : back) p -= kStartSlideM * d;
+    for (const auto& ob : obstacles) {
+      const double now = decompose::ConvexDistance(fp, ob.footprint);
+      bool nearing = false;
+      if (now > o.clearance_m) {
+        nearing = decompose::ConvexDistance(swept, ob.footprint) <= o.clearance_m;
+      } else if (now > 0) {
+        nearing = decompose::ConvexDistance(ahead, ob.footprint) < now - kNearerM;
+      } else {
+        nearing = decompose::ConvexDistance(ahead, ob.footprint) <= 0 &&
+                  decompose::ConvexDistance(back, ob.footprint) > 0;
+      }
+      keeps = keeps && !nearing && decompose::ConvexDistance(moved, ob.footprint) > o.clearance_m;
+    }
     PushPlan plan;
     plan.start = {start.x(), start.y(), z};
     plan.direction = d;

@@ -495,6 +495,19 @@ TEST(ExploreTest, ABoundedChildWithNoRoomBackIsCheckedAcross) {
   EXPECT_TRUE(SomePushSays(e, "took the carrier"));
 }
 
+TEST(ExploreTest, ACheckWithLittleRoomBackGoesTheSameWayAgain) {
+  // random-445: a bounded box (limits up to 18 mm) on a fixed cylinder.
+  // Pushed with a moment, it slowed to a quarter of the finger's speed: a
+  // bound or a turn. Back through its centroid the cylinder's top left
+  // 12.5 mm, short of the 38 mm a bound on that side may lie at; it slid all
+  // of it and was called free at 0.86. The same way again, it met its bound
+  // 8 mm on.
+  const scene::Scene s = TestData("random-445-bounded-box-with-little-room-back.json");
+  const Explored e = Explore(s);
+  ExpectArcRight(e, "obj3");
+  EXPECT_TRUE(SomePushSays(e, "checked the same way again"));
+}
+
 TEST(ExploreTest, ARailSlidAlongTheOtherWayWhereTheFingerCannotReachItsWay) {
   // random-178 at 3x noise: a rail box slid 1.7 mm under a push across its
   // rail. The push along the rail that measures its direction could not be

@@ -313,6 +313,43 @@ TEST(ClassifyTest, StillnessIsFixedAfterTwoDirectionsOrOneHeldAtTheForceLimitWit
   expect_fixed_only_maybe(nearly, "nearly round");
 }
 
+TEST(ClassifyTest, ABoundsReachEndsOnTheBoxOfBoundsAboutWhereTheScanSawIt) {
+  // Property: from any offset inside the box, a slide of BoundReach along any
+  // direction ends on its edge, and every point short of that is inside it.
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double range = 0.025;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Vector2d offset(range * u(rng), range * u(rng));
+    const Eigen::Vector2d dir = Eigen::Vector2d(u(rng), u(rng)).normalized();
+    const double reach = BoundReach(offset, dir, range);
+    ASSERT_GE(reach, 0.0);
+    const Eigen::Vector2d end = offset + reach * dir;
+    EXPECT_NEAR(end.cwiseAbs().maxCoeff(), range, 1e-12) << "trial " << trial;
+    for (double f : {0.0, 0.25, 0.5, 0.9})
+      EXPECT_LE((offset + f * reach * dir).cwiseAbs().maxCoeff(), range + 1e-12);
+  }
+  // Along an axis it is the room to that side; past the edge, none.
+  EXPECT_NEAR(BoundReach({0.008, 0.0}, {-1, 0}, range), 0.033, 1e-12);
+  EXPECT_NEAR(BoundReach({0.008, 0.0}, {1, 0}, range), 0.017, 1e-12);
+  EXPECT_EQ(BoundReach({0.03, 0.0}, {1, 0}, range), 0.0);
+}
+
+TEST(ClassifyTest, ACheckPushKnowsWhereTheBodyStandsFromWhereTheScanSawIt) {
+  // The explorer weighs a check back against one the same way by it.
+  std::mt19937_64 rng(6);
+  PushObservation turned = Observe(AboutPoint(0.3, {0.12, 0.06}, {0.01, 0}), {1, 0}, &rng);
+  turned.end_speed_ratio = 0.15;
+  const auto doubt = ClassifyByModelSelection({turned}, Box(), Options());
+  ASSERT_EQ(doubt.next, NextPush::kBoundedSide);
+  ASSERT_TRUE(doubt.check_offset);
+  // The shape's centroid is where it is now; the push brought it there.
+  const Eigen::Vector2d now(0.1, 0.05);
+  const Eigen::Vector2d went =
+      now - motion::Apply(motion::Inverse(AboutPoint(0.3, {0.12, 0.06}, {0.01, 0})), now);
+  EXPECT_NEAR((*doubt.check_offset - went).norm(), 0.0, 2e-4);
+}
+
 TEST(ClassifyTest, AStallWithAMomentIsCheckedThroughTheCentroidBeforeItCountsAsABound) {
   // Pushed off its centroid, a free object turns away and the finger slides
   // along its side: the end is slow, bounded or not.
@@ -1293,6 +1330,44 @@ TEST(PlannerTest, TheApproachAvoidsANeighbour) {
     EXPECT_FALSE(p.value->start.y() > 0.03 && p.value->start.y() < 0.035);
     EXPECT_LE(p.value->direction.y(), 0.5);
   }
+}
+
+// A box with a neighbour on the floor beside it.
+model::Model BoxAndNeighbour(const Polygon2& neighbour) {
+  model::Model m = OneBox(0.04, 0.04);
+  model::Node n = m.nodes[2];
+  n.id = "o2";
+  n.footprint = neighbour;
+  m.nodes.push_back(n);
+  model::Arc a = m.arcs[0];
+  a.child = "o2";
+  m.arcs.push_back(a);
+  return m;
+}
+
+// Whether a push through the centroid along `d` may go its whole 50 mm.
+bool ClearFor50mm(const model::Model& m, const Eigen::Vector2d& d) {
+  PushIntent i;
+  i.kind = PushIntent::Kind::kThroughCentroid;
+  i.direction = d;
+  i.travel_m = 0.05;
+  const auto p = PlanPush(m, "o1", i);
+  EXPECT_TRUE(p.ok()) << p.error;
+  return p.ok() && p.value->keeps_free_space && p.value->travel_m >= 0.05 - 1e-12;
+}
+
+TEST(PlannerTest, APushDoesNotSweepItsObjectThroughANeighbourItWouldClearAtTheEnd) {
+  // A thin neighbour 5 mm ahead in +x: 55 mm on, the box is 5 mm past it.
+  const model::Model thin =
+      BoxAndNeighbour({{0.025, -0.02}, {0.03, -0.02}, {0.03, 0.02}, {0.025, 0.02}});
+  EXPECT_FALSE(ClearFor50mm(thin, {1, 0}));
+  EXPECT_TRUE(ClearFor50mm(thin, {0, 1}));
+  // A thin one flush along its +y face: a push along that face slides past
+  // it, one that also presses into it does not, though both end clear.
+  const model::Model flush =
+      BoxAndNeighbour({{-0.02, 0.02}, {0.02, 0.02}, {0.02, 0.025}, {-0.02, 0.025}});
+  EXPECT_TRUE(ClearFor50mm(flush, {1, 0}));
+  EXPECT_FALSE(ClearFor50mm(flush, {0.8, 0.6}));
 }
 
 TEST(PlannerTest, AnUnknownObjectIsAnError) {
