@@ -21,7 +21,10 @@
 namespace hv::decompose {
 
 struct TopStepOptions {
-  double min_step_m = 0.003;          ///< levels at least this far apart (10 x the range noise)
+  /// Levels at least this far apart (7 x the default range noise; each
+  /// level's spread must also stay under a quarter of the gap). At 3 mm,
+  /// flush boxes 2.5 mm apart in height stayed one object (random-438).
+  double min_step_m = 0.002;
   double window_below_voxels = 3.0;   ///< returns down to this far below a part's top count
   double window_above_voxels = 2.5;   ///< and up to this far above it (a child is 10 mm higher)
   double edge_margin_voxels = 1.0;    ///< returns this near a top's outline do not count

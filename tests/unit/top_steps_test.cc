@@ -92,18 +92,20 @@ TEST(TopStepTest, TwoLevelsSplitAlongTheirStepInAnyDirection) {
 // too: the levels are judged on median heights, whose spread is a fraction
 // of the returns' own (random-146 at 3x: boxes 37.0 and 40.1 mm tall, flush,
 // stayed one part).
-TEST(TopStepTest, AThreeMillimetreStepIsFoundAtThreeTimesTheNoise) {
-  std::mt19937 rng(19);
+// Steps of `step_min` to `step_min + step_span` in random directions under
+// range noise `sigma`: each is found, along its line, at its two heights.
+void ExpectSmallStepsFound(double step_min, double step_span, double sigma, unsigned seed) {
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> angle(-M_PI, M_PI), unit(0, 1);
   for (int trial = 0; trial < 10; ++trial) {
     const double a = angle(rng);
     const Eigen::Vector2d u(std::cos(a), std::sin(a));
     const Eigen::Vector2d c(0.2 * unit(rng) - 0.1, 0.2 * unit(rng) - 0.1);
-    const double high = 0.02 + 0.04 * unit(rng), step = 0.0031 + 0.0004 * unit(rng);
+    const double high = 0.02 + 0.04 * unit(rng), step = step_min + step_span * unit(rng);
     const Polygon2 outline = Rect(c, u, 0.04, 0.03);
     auto z_at = [&](const Eigen::Vector2d& p) { return (p - c).dot(u) > 0 ? high : high - step; };
     Decomposition d = OnePart(outline, kVoxelM * std::ceil(high / kVoxelM));
-    const auto steps = Split(Returns(outline, z_at, 0.0009, rng), &d);
+    const auto steps = Split(Returns(outline, z_at, sigma, rng), &d);
     ASSERT_EQ(steps.size(), 1u) << "trial " << trial << ", step " << step * 1e3 << " mm";
     const TopStep& s = steps[0];
     EXPECT_GT(s.normal.dot(u), std::cos(M_PI / 180)) << "trial " << trial;
@@ -112,6 +114,15 @@ TEST(TopStepTest, AThreeMillimetreStepIsFoundAtThreeTimesTheNoise) {
     EXPECT_NEAR(s.high_m, high, 0.0005) << "trial " << trial;
     EXPECT_NEAR(s.low_m, high - step, 0.0005) << "trial " << trial;
   }
+}
+
+TEST(TopStepTest, AThreeMillimetreStepIsFoundAtThreeTimesTheNoise) {
+  ExpectSmallStepsFound(0.0031, 0.0004, 0.0009, 19);
+}
+
+// random-438: boxes 38.3 and 40.8 mm tall, flush, stayed one object.
+TEST(TopStepTest, ATwoAndAHalfMillimetreStepIsFoundAtTheDefaultNoise) {
+  ExpectSmallStepsFound(0.0022, 0.0006, 0.0003, 23);
 }
 
 TEST(TopStepTest, AFlatTopIsLeftWhole) {
