@@ -456,8 +456,14 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         // Held at the force limit with a moment, in one direction: only a
         // rail across that push stays so (Fig. 9's priority asks for another
         // direction; see ClassifyOptions::still_once_confidence).
+        // A round one too: at the force limit the finger's friction would
+        // have turned an axis (over seeds 1 to 240 and 361 to 600, of the
+        // 229 bodies first held so, 224 were fixed, 3 rails across the push
+        // and 1 an axis, random-84, fixed after a push the other way too).
+        // Its verdict stays a guess's, as below. Not one whose top is hidden:
+        // a covered carrier held so was a rail (random-8).
         const bool once =
-            o.still_once_confidence > 0 && !maybe_axis &&
+            o.still_once_confidence > 0 && shape.top_seen &&
             std::all_of(u.begin(), u.end(), [](const PushObservation* p) { return p->blocked; }) &&
             std::any_of(u.begin(), u.end(), [&](const PushObservation* p) {
               return p->moment_arm_m >= o.still_once_min_arm_m;
@@ -471,6 +477,10 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         k.reason = "did not move at the force limit when pushed along " + Vec(last_dir) +
                    " with a moment: fixed, unless a rail across that push (not pushed another "
                    "way)";
+        if (maybe_axis) {
+          k.confidence = std::min(k.confidence, o.round_fixed_confidence);
+          *k.reason += std::string("; ") + maybe_axis;
+        }
         break;
       }
       if (maybe_axis) {

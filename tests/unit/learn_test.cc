@@ -263,9 +263,19 @@ TEST(ClassifyTest, StillnessIsFixedAfterTwoDirectionsOrOneHeldAtTheForceLimitWit
   EXPECT_GT(once.constraint.confidence, 0.5);
   ASSERT_TRUE(once.constraint.reason);
   EXPECT_NE(once.constraint.reason->find("unless a rail across"), std::string::npos);
+  // Round (or maybe round), held so: fixed too, but at a guess's confidence,
+  // since an axis the finger could not turn stays as still.
+  const auto round_once = ClassifyByModelSelection({held}, {{0.1, 0.05}, true}, Options());
+  EXPECT_TRUE(round_once.settled);
+  EXPECT_EQ(round_once.constraint.type, ConstraintType::kFixed);
+  EXPECT_LE(round_once.constraint.confidence, Options().round_fixed_confidence);
+  ASSERT_TRUE(round_once.constraint.reason);
+  EXPECT_NE(round_once.constraint.reason->find("unless a rail across"), std::string::npos);
+  EXPECT_NE(round_once.constraint.reason->find("round and never turned"), std::string::npos);
   // Not so: without a moment (an axis through the contact line would stay
-  // too), short of the force limit, round, with the option off, or by the
-  // paper's rule.
+  // too), short of the force limit, with its top hidden (random-8: a covered
+  // carrier held so was a rail), with the option off, or by the paper's
+  // rule.
   auto expect_another_direction = [&](const PushObservation& p, const ChildShape& shape,
                                       const ClassifyOptions& o, bool paper, const char* why) {
     const auto v = paper ? ClassifyPaper({p}, shape, o) : ClassifyByModelSelection({p}, shape, o);
@@ -278,7 +288,9 @@ TEST(ClassifyTest, StillnessIsFixedAfterTwoDirectionsOrOneHeldAtTheForceLimitWit
   PushObservation not_blocked = held;
   not_blocked.blocked = false;
   expect_another_direction(not_blocked, Box(), Options(), false, "short of the force limit");
-  expect_another_direction(held, {{0.1, 0.05}, true}, Options(), false, "round");
+  ChildShape covered = Box();
+  covered.top_seen = false;
+  expect_another_direction(held, covered, Options(), false, "top hidden");
   ClassifyOptions off = Options();
   off.still_once_confidence = 0;
   expect_another_direction(held, Box(), off, false, "option off");
