@@ -152,12 +152,13 @@ struct ClassifyOptions {
   /// always that push; ClassifyPaper keeps it). Only a rail across the push
   /// stays so, or a round axis the finger could not turn, and a round body's
   /// verdict is no surer than `round_fixed_confidence`; one whose top is
-  /// hidden always gets the other push (random-8: a covered rail carrier). Measured over 120
-  /// random scenes: of the 99 (3x noise) and 101 (1x) first pushes that
-  /// moved nothing, 91 and 92 were on fixed bodies, 5 and 7 on round axes, 2
-  /// and 1 on bounded ones at a stop, and 1 each on a rail. Of those held at
-  /// the force limit with a 10 mm arm or more, over seeds 1 to 240 and 361
-  /// to 600 at 1x and 3x, 224 were fixed, 3 rails and 1 an axis.
+  /// hidden always gets the other push (random-8: a covered rail carrier).
+  /// Measured over 120 random scenes: of the 99 (3x noise) and 101 (1x)
+  /// first pushes that moved nothing, 91 and 92 were on fixed bodies, 5 and
+  /// 7 on round axes, 2 and 1 on bounded ones at a stop, and 1 each on a
+  /// rail. Of those held at the force limit with a 10 mm arm or more, over
+  /// seeds 1 to 240 and 361 to 600 at 1x and 3x, 224 were fixed, 3 rails and
+  /// 1 an axis.
   double still_once_confidence = 0.85;
   double still_once_min_arm_m = 0.005;
   double paper_threshold_m = 0.005;  ///< the paper's 5 mm (ClassifyPaper only)

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 
 #include "solver/decompose/decompose.h"
@@ -184,9 +183,8 @@ Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const Pu
       for (double s = 0; s <= o.standoff_m + 1e-9; s += 0.002)
         if (Distance(ob.footprint, start + s * d) <= r + o.clearance_m) return;
     // The object, moved by the push, stays in its free space and off its
-    // neighbours on the way there too: the hull it sweeps (random-413: a free
-    // box pushed 50 mm past a flush neighbour's corner, clear of it only at
-    // the end, took it along).
+    // neighbours on the way there too: the hull it sweeps (a thin neighbour
+    // 5 mm ahead is clear of it after 55 mm, and in the way before that).
     bool keeps = true;
     const Eigen::Vector2d shift = (intent.travel_m + 0.005) * d;
     Polygon2 moved = fp;
