@@ -13,6 +13,7 @@ namespace {
 struct Obstacle {
   std::string id;
   Polygon2 footprint;
+  double apart_m = 0;  ///< from the pushed object's footprint before the push
 };
 
 double Distance(const Polygon2& poly, const Eigen::Vector2d& p, Eigen::Vector2d* on = nullptr) {
@@ -123,7 +124,8 @@ Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const Pu
     const model::Node* n = m.FindNode(a.child);
     if (!n || n->footprint.size() < 3) continue;
     const double b = a.contact_height.value_or(0.0);
-    if (z >= b - 0.001 && z <= n->top_height + 0.001) obstacles.push_back({n->id, n->footprint});
+    if (z >= b - 0.001 && z <= n->top_height + 0.001)
+      obstacles.push_back({n->id, n->footprint, decompose::ConvexDistance(fp, n->footprint)});
   }
   double reach = 0;
   for (const auto& p : fp) reach = std::max(reach, (p - c).norm());
@@ -203,7 +205,7 @@ Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const Pu
     for (auto& p : ahead) p += kStartSlideM * d;
     for (auto& p : back) p -= kStartSlideM * d;
     for (const auto& ob : obstacles) {
-      const double now = decompose::ConvexDistance(fp, ob.footprint);
+      const double now = ob.apart_m;
       bool nearing = false;
       if (now > o.clearance_m) {
         nearing = decompose::ConvexDistance(swept, ob.footprint) <= o.clearance_m;
