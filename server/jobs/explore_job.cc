@@ -445,6 +445,7 @@ bool ExploreJobOptions::IsValid(std::string* why) const {
   if (!(assumed_friction > 0)) return bad("assumed_friction must be > 0");
   if (!(min_sigma_m > 0)) return bad("min_sigma_m must be > 0");
   if (!(look_under_after_m >= 0)) return bad("look_under_after_m must be >= 0");
+  if (marks_per_object < 0) return bad("marks_per_object must be >= 0");
   if (!left_behind.IsValid(&w)) return bad(w);
   return true;
 }
@@ -552,6 +553,13 @@ struct Exploration::Impl {
       intent.travel_m = o.bounded_travel_m;
     } else if (!intent.avoid.empty()) {
       intent.kind = learn::PushIntent::Kind::kNewDirection;
+      // A node that may be two objects, held still where the finger met it:
+      // the other part is met next (random-576: a fixed box merged with a
+      // free one flush beside it, pushed twice at the fixed end).
+      const model::Arc* sa = m.SupportOf(target);
+      if (st.verdict.next == learn::NextPush::kOtherDirection && sa && !sa->pushes.empty() &&
+          MayBeTwo(target_node))
+        intent.far_from = sa->pushes.back().point.head<2>();  // (it stood still since)
     }
     if (st.retry_through_centroid) {
       intent.kind = learn::PushIntent::Kind::kThroughCentroid;
@@ -929,6 +937,10 @@ struct Exploration::Impl {
             seen[split.value->kept] = a;
             seen[split.value->added] = b;
             split_pieces = {split.value->kept, split.value->added};
+            mark_notes.push_back(Fmt("%zu of ", b.before.size()) + bt.id +
+                                 Fmt("'s %zu marks moved otherwise than the rest: ",
+                                     a.before.size() + b.before.size()) +
+                                 split.value->added + " split off it as an object of its own");
             continue;
           }
         }
@@ -1716,6 +1728,7 @@ struct Exploration::Impl {
       shape.round = learn::IsRound(n->footprint);
       shape.may_be_round = !shape.round && learn::MayBeRound(n->footprint);
       shape.top_seen = n->markers.size() >= 2;
+      shape.may_be_two = MayBeTwo(n);
       shape.friction_radius_m = MeanDistanceFromCentroid(n->footprint);
       learn::ClassifyOptions co = o.classify;
       co.sigma_m = sigma_res;
@@ -1764,6 +1777,11 @@ struct Exploration::Impl {
     }
     if (keep_frames) log.frames = std::move(frames);
     out.pushes.push_back(std::move(log));
+  }
+  // More marks than one object carries: the scan may have merged two.
+  bool MayBeTwo(const model::Node* n) const {
+    return n && o.marks_per_object > 0 &&
+           n->markers.size() > static_cast<std::size_t>(o.marks_per_object);
   }
   model::Model Settled() const {
     model::Model m = out.model;

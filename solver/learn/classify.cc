@@ -461,9 +461,11 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         // 229 bodies first held so, 224 were fixed, 3 rails across the push
         // and 1 an axis, random-84, fixed after a push the other way too).
         // Its verdict stays a guess's, as below. Not one whose top is hidden:
-        // a covered carrier held so was a rail (random-8).
+        // a covered carrier held so was a rail (random-8). Nor one that may
+        // be two objects: a fixed box merged with a free one flush beside it
+        // held where the finger met the fixed part (random-576, 592).
         const bool once =
-            o.still_once_confidence > 0 && shape.top_seen &&
+            o.still_once_confidence > 0 && shape.top_seen && !shape.may_be_two &&
             std::all_of(u.begin(), u.end(), [](const PushObservation* p) { return p->blocked; }) &&
             std::any_of(u.begin(), u.end(), [&](const PushObservation* p) {
               return p->moment_arm_m >= o.still_once_min_arm_m;
@@ -472,7 +474,11 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
           return unsettled(NextPush::kOtherDirection,
                            "did not move when pushed along " + Vec(last_dir) +
                                ": fixed, or a rail across that push; needs a push in another "
-                               "direction");
+                               "direction" +
+                               (shape.may_be_two ? std::string("; it carries more marks than one "
+                                                               "object: it may be two, and the "
+                                                               "push meets its other part")
+                                                 : std::string()));
         k.confidence = std::min(k.confidence, o.still_once_confidence);
         k.reason = "did not move at the force limit when pushed along " + Vec(last_dir) +
                    " with a moment: fixed, unless a rail across that push (not pushed another "

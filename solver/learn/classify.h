@@ -122,6 +122,10 @@ struct ChildShape {
   /// the carving's guess under what covers it, so it may be round whatever it
   /// looks like.
   bool top_seen = true;
+  /// More marks on its top than one object carries: the scan may have
+  /// merged two flush neighbours, and a push held by one part leaves the
+  /// other untouched, so its stillness is not settled by one push.
+  bool may_be_two = false;
   /// Its largest friction moment over its largest friction force under
   /// uniform pressure (MeanDistanceFromCentroid of its footprint); 0: unknown.
   double friction_radius_m = 0.0;

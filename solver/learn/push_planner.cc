@@ -98,6 +98,11 @@ bool MayBeRound(const Polygon2& fp) {
 // stands against, and by how much nearer it may come (the footprints' own
 // roughness).
 constexpr double kStartSlideM = 0.002;
+// A push on a node's far part meets it at least this share of the way from
+// the earlier contact to the footprint's farthest corner, and goes at most 60
+// degrees towards the part that held.
+constexpr double kFarPartShare = 0.6;
+constexpr double kTowardsHeldCos = 0.5;
 constexpr double kNearerM = 0.0002;
 
 Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const PushIntent& intent,
@@ -137,6 +142,9 @@ Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const Pu
     double score = -1;
   };
   Candidate best, best_any;
+  double far_reach = 0;  // from `intent.far_from` to the footprint's farthest corner
+  if (intent.far_from)
+    for (const auto& p : fp) far_reach = std::max(far_reach, (p - *intent.far_from).norm());
   auto consider = [&](const Eigen::Vector2d& d, double offset, double direction_bonus) {
     const Eigen::Vector2d e(-d.y(), d.x());
     const Eigen::Vector2d origin = c + offset * e;
@@ -175,6 +183,11 @@ Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const Pu
       f = Eigen::Rotation2Dd(side * friction_angle) * (-n);
     }
     const Eigen::Vector2d lever = on - c;
+    // (Not towards that point either: the far part would jam against the
+    // part that held, as random-592's free box did against its fixed twin.)
+    if (intent.far_from && ((on - *intent.far_from).norm() < kFarPartShare * far_reach ||
+                            d.dot((*intent.far_from - on).normalized()) > kTowardsHeldCos))
+      return;
     const double arm = std::abs(lever.x() * f.y() - lever.y() * f.x());
     // The finger's path from its start to the contact touches nothing else.
     const Eigen::Vector2d start = finger - o.standoff_m * d;

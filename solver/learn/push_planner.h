@@ -7,6 +7,7 @@
 // rather than into a neighbour. Later pushes follow the classifier's asks:
 // another direction (rail against fixed), or a side of a bounded object.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,10 @@ struct PushIntent {
   std::vector<Eigen::Vector2d> avoid;
   Eigen::Vector2d direction{1.0, 0.0};
   double travel_m = 0.02;  ///< finger travel after contact
+  /// Max moment only: a contact on the far side of the centroid from this
+  /// point (a node that may be two objects, held where an earlier push met
+  /// it: the other part is pushed next).
+  std::optional<Eigen::Vector2d> far_from;
 };
 
 struct PlannerOptions {

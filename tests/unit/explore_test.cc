@@ -508,6 +508,20 @@ TEST(ExploreTest, ACheckWithLittleRoomBackGoesTheSameWayAgain) {
   EXPECT_TRUE(SomePushSays(e, "checked the same way again"));
 }
 
+TEST(ExploreTest, ANodeWithTwoObjectsMarksHeldStillIsPushedAtItsOtherPart) {
+  // random-576: a fixed box and a free one flush beside it, 1 mm lower, seen
+  // by the scan as one object with 8 marks. The first push met the fixed end
+  // and was held at the force limit with a moment, and the node was fixed at
+  // 0.85: the free box was never touched. A node with more marks than one
+  // object carries is pushed again, at its far part: the free box slides
+  // off, and its marks split it off.
+  const scene::Scene s = TestData("random-576-fixed-box-merged-with-a-flush-free-one.json");
+  const Explored e = Explore(s);
+  ExpectArcRight(e, "obj1");
+  ExpectArcRight(e, "obj2");
+  EXPECT_TRUE(SomePushSays(e, "split off it as an object of its own"));
+}
+
 TEST(ExploreTest, ARailSlidAlongTheOtherWayWhereTheFingerCannotReachItsWay) {
   // random-178 at 3x noise: a rail box slid 1.7 mm under a push across its
   // rail. The push along the rail that measures its direction could not be
@@ -776,6 +790,11 @@ TEST(ExploreTest, BadOptionsAreRefusedByName) {
   const auto r = jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name, o);
   EXPECT_FALSE(r.ok());
   EXPECT_NE(r.error.find("push_budget_per_object"), std::string::npos) << r.error;
+  jobs::ExploreJobOptions per_object;
+  per_object.marks_per_object = -1;
+  const auto r1 =
+      jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name, per_object);
+  EXPECT_NE(r1.error.find("marks_per_object"), std::string::npos) << r1.error;
   // Options of the parts it runs, named with their group.
   jobs::ExploreJobOptions rail;
   rail.classify.rail_direction_sigma_rad = 0;

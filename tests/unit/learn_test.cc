@@ -291,6 +291,14 @@ TEST(ClassifyTest, StillnessIsFixedAfterTwoDirectionsOrOneHeldAtTheForceLimitWit
   ChildShape covered = Box();
   covered.top_seen = false;
   expect_another_direction(held, covered, Options(), false, "top hidden");
+  // With more marks than one object carries: two flush objects merged, held
+  // where the finger met the fixed one (random-576).
+  ChildShape two_marked = Box();
+  two_marked.may_be_two = true;
+  expect_another_direction(held, two_marked, Options(), false, "may be two objects");
+  EXPECT_NE(ClassifyByModelSelection({held}, two_marked, Options())
+                .constraint.reason->find("it may be two"),
+            std::string::npos);
   ClassifyOptions off = Options();
   off.still_once_confidence = 0;
   expect_another_direction(held, Box(), off, false, "option off");
@@ -1310,6 +1318,30 @@ TEST(PlannerTest, ANewDirectionIsFarFromTheOnesTried) {
   const auto p = PlanPush(m, "o1", i);
   ASSERT_TRUE(p.ok()) << p.error;
   EXPECT_LT(std::abs(p.value->direction.x()), 0.5 + 1e-9);
+}
+
+TEST(PlannerTest, APushOnTheFarPartMeetsItFarFromTheEarlierContactAndNotTowardsIt) {
+  // Two flush boxes merged into one 120 x 40 mm node, held where the first
+  // push met its left end (random-576): the next push must meet the node far
+  // from there, and not drive the far part into the part that held.
+  const model::Model m = OneBox(0.12, 0.04);
+  const Eigen::Vector2d held(-0.05, -0.02);
+  PushIntent i;
+  i.kind = PushIntent::Kind::kNewDirection;
+  i.avoid = {{0, 1}};
+  const auto unguided = PlanPush(m, "o1", i);
+  ASSERT_TRUE(unguided.ok()) << unguided.error;
+  i.far_from = held;
+  const auto p = PlanPush(m, "o1", i);
+  ASSERT_TRUE(p.ok()) << p.error;
+  double far_reach = 0;
+  for (const auto& v : m.nodes[2].footprint) far_reach = std::max(far_reach, (v - held).norm());
+  EXPECT_GE((p.value->contact - held).norm(), 0.6 * far_reach - 1e-9);
+  EXPECT_LE(p.value->direction.dot((held - p.value->contact).normalized()), 0.5 + 1e-9);
+  EXPECT_GT(p.value->contact.x(), 0.0) << "on the right half";
+  EXPECT_GT(p.value->moment_arm_m, 0.02) << "still with a moment";
+  // (Left to itself, the planner met it at the held end's side.)
+  EXPECT_LT((unguided.value->contact - held).norm(), 0.6 * far_reach);
 }
 
 TEST(PlannerTest, ThroughTheCentroidHasNoMoment) {
