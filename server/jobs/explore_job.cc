@@ -1778,10 +1778,14 @@ struct Exploration::Impl {
     if (keep_frames) log.frames = std::move(frames);
     out.pushes.push_back(std::move(log));
   }
-  // More marks than one object carries: the scan may have merged two.
+  // Two or more marks beyond what one object carries: the scan may have
+  // merged two. (A second object shows itself by two marks of its own, the
+  // fewest that a motion fit and a split need, so one extra mark cannot
+  // split a node; over seeds 1-240 and 361-600 at 1x and 3x, 172 final nodes
+  // had 5 marks and 26 had 6 or more.)
   bool MayBeTwo(const model::Node* n) const {
     return n && o.marks_per_object > 0 &&
-           n->markers.size() > static_cast<std::size_t>(o.marks_per_object);
+           n->markers.size() >= static_cast<std::size_t>(o.marks_per_object) + 2;
   }
   model::Model Settled() const {
     model::Model m = out.model;
