@@ -34,6 +34,18 @@ struct ArcState {
   // edge contact on a carved footprint may lie outside the real object.
   std::optional<Eigen::Vector2d> retry_through_centroid;
   std::string bounded_by;  // a neighbour that stopped it where its bound would be
+  // A stop blamed on a neighbour that went along with it, pushed ahead: if
+  // that neighbour proves free, nothing of its own held it, and the stop was
+  // this body's (see kPushedAheadM).
+  struct PushedAhead {
+    std::size_t observation;  // index in `observations`
+    std::string neighbour;
+    double went_m;  // how far the neighbour went
+    // The stop as seen, before it was put on the neighbour.
+    double end_speed_ratio;
+    std::optional<double> end_heading_rad;
+  };
+  std::vector<PushedAhead> pushed_ahead;
   // The last push saw none of the carrier's marks: the next one films the
   // carrier's outline too, as for marks at risk.
   bool carrier_marks_lost = false;
@@ -145,6 +157,15 @@ std::optional<double> FrictionFromWork(const devices::PushRecord& r, const track
   return work / mean_path;
 }
 
+// A neighbour ahead that went this far with a body the force limit then
+// stopped was pushed along, not met as a wall: a free one holds nothing back,
+// and the stop was the body's own (seeds 1-120 and 481-600 at 1x: 5 bounded
+// bodies pushed a free neighbour 4.5 to 21 mm to their stop and were called
+// free at 0.85; neighbours that truly stopped a free body were rails, axes,
+// fixed or bounded ones).
+constexpr double kPushedAheadM = 0.003;
+// A mark this near another object's footprint may be that object's.
+constexpr double kMarkNearOtherM = 0.005;
 // A neighbour whose marks moved less than this over a push was not pushed.
 constexpr double kStillNeighbourM = 0.0005;
 constexpr double kStillNeighbourRad = 0.01;
@@ -1384,6 +1405,9 @@ struct Exploration::Impl {
       const bool went_aside =
           obs.end_heading_rad && *obs.end_heading_rad > o.classify.free_heading_max_rad;
       // (A force that rose short of the force limit may be a neighbour's too.)
+      const bool blocked_as_seen = obs.blocked;
+      const double end_speed_as_seen = obs.end_speed_ratio;
+      const std::optional<double> end_heading_as_seen = obs.end_heading_rad;
       if ((obs.end_speed_ratio < o.classify.doubtful_ratio || obs.blocked || went_aside ||
            learn::PressedAgainstABound(obs, o.classify)) &&
           cs.motion) {
@@ -1428,10 +1452,22 @@ struct Exploration::Impl {
                   : !obs.blocked || ahead.dot(ev.direction) > 0;
           const bool touching = decompose::ConvexDistance(moved, there) < o.neighbour_contact_m;
           if (touching) obs.stopped_touching_neighbour = true;
+          // How far it went: pushed ahead to the force limit, one known free
+          // did not stop it (random-509, 538: free boxes pushed 9 and 21 mm).
+          const double went = (PolygonCentroid(there) - PolygonCentroid(other.footprint)).norm();
+          const bool pushed_ahead = blocked_as_seen && went >= kPushedAheadM;
+          if (in_the_way && touching && pushed_ahead && known_free) {
+            mark_notes.push_back(other.id + Fmt(", free, went %.1f mm ahead of ", went * 1e3) + id +
+                                 ": the force limit stopped " + id + ", not " + other.id);
+            continue;
+          }
           if (in_the_way && touching) {
             if (other_side) {
               as.bounded_by = other.id;
             } else {
+              if (pushed_ahead)
+                as.pushed_ahead.push_back({as.observations.size(), other.id, went,
+                                           end_speed_as_seen, end_heading_as_seen});
               obs.end_speed_ratio = 1.0;
               obs.end_heading_rad.reset();
               obs.blocked = false;
@@ -1717,8 +1753,9 @@ struct Exploration::Impl {
       }
     }
 
-    // Classify each arc that got evidence.
-    for (const auto& id : evidence_for) {
+    // Classify each arc that got evidence (and, by_this_push false, one
+    // whose evidence was read anew).
+    auto classify_arc = [&](const std::string& id, bool by_this_push) {
       ArcState& as = state[id];
       model::Arc* a = SupportArc(&m, id);
       model::Node* n = NodeOf(&m, id);
@@ -1744,8 +1781,10 @@ struct Exploration::Impl {
         c.reason = (c.reason ? *c.reason + "; " : std::string()) + "its limit towards " +
                    as.bounded_by + " is where " + as.bounded_by + " stands";
       // Friction x weight from the quasi-static force of a free slide.
+      const std::optional<double> friction_before = a->constraint.friction_weight_n;
+      if (!by_this_push) c.friction_weight_n = friction_before;
       if ((c.type == ConstraintType::kFree || c.type == ConstraintType::kBounded) && id == target &&
-          !pushed.value->blocked) {
+          by_this_push && !pushed.value->blocked) {
         if (auto f = friction_from_work ? friction_from_work : SlidingForce(*pushed.value)) {
           c.friction_weight_n = *f;
           n->mass = *f / (o.assumed_friction * 9.81);
@@ -1765,6 +1804,35 @@ struct Exploration::Impl {
         outcome << Fmt(" (BIC fixed %.0f rail %.0f", as.verdict.bic[0], as.verdict.bic[1])
                 << Fmt(" axis %.0f free %.0f)", as.verdict.bic[2], as.verdict.bic[3]);
       outcome << (c.reason ? " - " + *c.reason : "") << "; ";
+    };
+    for (const auto& id : evidence_for) classify_arc(id, true);
+    // A stop put on a neighbour it pushed ahead, which has now proved free:
+    // nothing of the neighbour's held it, and the stop was its own (random-512:
+    // a bounded box pushed a free one 19 mm to its stop, and was free at 0.85
+    // until the free one's own push).
+    for (auto& [id, as] : state) {
+      bool read_anew = false;
+      for (auto it = as.pushed_ahead.begin(); it != as.pushed_ahead.end();) {
+        const auto nb = state.find(it->neighbour);
+        const bool free_now = nb != state.end() && nb->second.verdict.settled &&
+                              nb->second.verdict.constraint.type == ConstraintType::kFree;
+        if (!free_now || it->observation >= as.observations.size()) {
+          ++it;
+          continue;
+        }
+        learn::PushObservation& ob = as.observations[it->observation];
+        ob.blocked = true;
+        ob.end_speed_ratio = it->end_speed_ratio;
+        ob.end_heading_rad = it->end_heading_rad;
+        ob.stopped_by_neighbour = false;
+        if (as.failure.rfind("stopped against ", 0) == 0) as.failure.clear();
+        mark_notes.push_back(it->neighbour +
+                             Fmt(", which went %.1f mm ahead of ", it->went_m * 1e3) + id +
+                             " to the force limit, is free: the stop was " + id + "'s own");
+        it = as.pushed_ahead.erase(it);
+        read_anew = true;
+      }
+      if (read_anew && SupportArc(&m, id) && NodeOf(&m, id)) classify_arc(id, false);
     }
     for (const auto& note : mark_notes) {
       outcome << note << "; ";
@@ -1782,10 +1850,23 @@ struct Exploration::Impl {
   // merged two. (A second object shows itself by two marks of its own, the
   // fewest that a motion fit and a split need, so one extra mark cannot
   // split a node; over seeds 1-240 and 361-600 at 1x and 3x, 172 final nodes
-  // had 5 marks and 26 had 6 or more.)
+  // had 5 marks and 26 had 6 or more.) Marks within reach of another
+  // object's footprint may be that object's, given to this node by the scan
+  // (the desk's: two of the saucer's rim marks), and are not counted.
   bool MayBeTwo(const model::Node* n) const {
-    return n && o.marks_per_object > 0 &&
-           n->markers.size() >= static_cast<std::size_t>(o.marks_per_object) + 2;
+    if (!n || o.marks_per_object <= 0) return false;
+    std::size_t own = 0;
+    for (const auto& mk : n->markers) {
+      const Polygon2 at{mk.head<2>()};
+      bool near_other = false;
+      for (const auto& other : out.model.nodes)
+        near_other =
+            near_other || (other.kind == model::NodeKind::kObject && other.id != n->id &&
+                           other.footprint.size() >= 3 &&
+                           decompose::ConvexDistance(other.footprint, at) <= kMarkNearOtherM);
+      own += !near_other;
+    }
+    return own >= static_cast<std::size_t>(o.marks_per_object) + 2;
   }
   model::Model Settled() const {
     model::Model m = out.model;

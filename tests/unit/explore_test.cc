@@ -130,6 +130,25 @@ TEST(ExploreTest, TwoTouchingBlocksSplitAndOneBlockStaysWhole) {
   }
 }
 
+TEST(ExploreTest, MarksNearAnotherObjectDoNotMakeANodeTwoObjects) {
+  // The scan gives the desk two of the saucer's rim marks, six in all. Those
+  // lie at the saucer's footprint and may be its own: the desk, held at the
+  // force limit by its first push, is fixed on that push and not pushed
+  // again as if it were two objects.
+  if (!fs::exists(fs::path(HV_SHARED_DIR) / "scenes")) GTEST_SKIP();
+  const Explored e = Explore(Reference("desk"));
+  const model::Node* desk = nullptr;  // the lowest object: 20 mm tall
+  for (const auto& n : e.out.scan.model.nodes)
+    if (n.kind == model::NodeKind::kObject && (!desk || n.top_height < desk->top_height)) desk = &n;
+  ASSERT_NE(desk, nullptr);
+  EXPECT_NEAR(desk->top_height, 0.020, 0.002);
+  EXPECT_GE(desk->markers.size(), 6u)
+      << "the scan gave the desk more marks than one object carries";
+  ExpectArcRight(e, "desk");
+  for (const auto& p : e.out.pushes)
+    EXPECT_EQ(p.outcome.find("it may be two"), std::string::npos) << p.outcome;
+}
+
 TEST(ExploreTest, PushesPerObjectStayWithinTheBudget) {
   if (!fs::exists(fs::path(HV_SHARED_DIR) / "scenes")) GTEST_SKIP();
   int pushes = 0, objects = 0;
@@ -520,6 +539,23 @@ TEST(ExploreTest, ANodeWithTwoObjectsMarksHeldStillIsPushedAtItsOtherPart) {
   ExpectArcRight(e, "obj1");
   ExpectArcRight(e, "obj2");
   EXPECT_TRUE(SomePushSays(e, "split off it as an object of its own"));
+}
+
+TEST(ExploreTest, AStopAfterPushingAFreeNeighbourAheadIsTheBodysOwn) {
+  // random-509: a bounded box, checked back through its centroid, pushed a
+  // free box (already known free) 9.4 mm ahead of it until the force limit
+  // stopped both. The stop was put on the neighbour, and the bounded box was
+  // free at 0.85. A free neighbour that went along holds nothing back.
+  const Explored known =
+      Explore(TestData("random-509-bounded-box-that-pushed-a-known-free-one.json"));
+  ExpectArcRight(known, "obj2");
+  EXPECT_TRUE(SomePushSays(known, "the force limit stopped o4, not o3"));
+  // random-537: the same, with a neighbour not yet pushed (16.3 mm ahead);
+  // the stop is read anew when that neighbour's own push shows it free.
+  const Explored later =
+      Explore(TestData("random-537-bounded-box-that-pushed-a-free-one-found-free-later.json"));
+  ExpectArcRight(later, "obj0");
+  EXPECT_TRUE(SomePushSays(later, "is free: the stop was o1's own"));
 }
 
 TEST(ExploreTest, ARailSlidAlongTheOtherWayWhereTheFingerCannotReachItsWay) {
