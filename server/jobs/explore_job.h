@@ -48,8 +48,9 @@ struct ExploreJobOptions {
   /// whether it left a lower layer there (0: never looked for).
   double look_under_after_m = 0.010;
   /// The marks one object carries (hv-scene/1's automatic marks: 4). A node
-  /// with two more or over may be two flush objects the scan merged: a push
-  /// that it stood still under does not settle it alone (0: never suspected).
+  /// with two or more beyond that (not counting marks near another object)
+  /// may be two flush objects the scan merged: a push that it stood still
+  /// under does not settle it alone (0: never suspected).
   int marks_per_object = 4;
   learn::LeftBehindOptions left_behind;
   bool IsValid(std::string* why) const;

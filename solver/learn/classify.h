@@ -122,7 +122,7 @@ struct ChildShape {
   /// the carving's guess under what covers it, so it may be round whatever it
   /// looks like.
   bool top_seen = true;
-  /// More marks on its top than one object carries: the scan may have
+  /// Two marks or more beyond what one object carries: the scan may have
   /// merged two flush neighbours, and a push held by one part leaves the
   /// other untouched, so its stillness is not settled by one push.
   bool may_be_two = false;

@@ -183,8 +183,9 @@ Result<PushPlan> PlanPush(const model::Model& m, const std::string& id, const Pu
       f = Eigen::Rotation2Dd(side * friction_angle) * (-n);
     }
     const Eigen::Vector2d lever = on - c;
-    // (Not towards that point either: the far part would jam against the
-    // part that held, as random-592's free box did against its fixed twin.)
+    // On a node's far part (`far_from`): far from the earlier contact, and
+    // not towards it, where the far part would jam against the part that
+    // held (as random-592's free box did against its fixed twin).
     if (intent.far_from && ((on - *intent.far_from).norm() < kFarPartShare * far_reach ||
                             d.dot((*intent.far_from - on).normalized()) > kTowardsHeldCos))
       return;

@@ -28,9 +28,9 @@ struct PushIntent {
   std::vector<Eigen::Vector2d> avoid;
   Eigen::Vector2d direction{1.0, 0.0};
   double travel_m = 0.02;  ///< finger travel after contact
-  /// Max moment only: a contact on the far side of the centroid from this
-  /// point (a node that may be two objects, held where an earlier push met
-  /// it: the other part is pushed next).
+  /// Max moment only: a contact far from this point, and a push not towards
+  /// it (a node that may be two objects, held where an earlier push met it:
+  /// its other part is pushed next; see push_planner.cc's kFarPartShare).
   std::optional<Eigen::Vector2d> far_from;
 };
 
