@@ -1852,7 +1852,11 @@ struct Exploration::Impl {
   // split a node; over seeds 1-240 and 361-600 at 1x and 3x, 172 final nodes
   // had 5 marks and 26 had 6 or more.) Marks within reach of another
   // object's footprint may be that object's, given to this node by the scan
-  // (the desk's: two of the saucer's rim marks), and are not counted.
+  // (the desk's: two of the saucer's rim marks), and are not counted. Its
+  // carrier is such an object too, so a child is never taken for two: the
+  // scan also gives a child its carrier's marks seen past its edge, and with
+  // the carrier left out random-190's child (6 marks, 2 its carrier's) cost
+  // a push on seeds 1-240 where no merged child gained an arc.
   bool MayBeTwo(const model::Node* n) const {
     if (!n || o.marks_per_object <= 0) return false;
     std::size_t own = 0;
