@@ -1769,10 +1769,28 @@ struct Exploration::Impl {
       shape.friction_radius_m = MeanDistanceFromCentroid(n->footprint);
       learn::ClassifyOptions co = o.classify;
       co.sigma_m = sigma_res;
+      const learn::Verdict waiting = as.verdict;
       as.verdict = paper ? learn::ClassifyPaper(as.observations, shape, co)
                          : learn::ClassifyByModelSelection(as.observations, shape, co);
+      // A push on it that lost its motion, or its carrier's, tells nothing,
+      // and settles nothing it was to settle: the earlier pushes alone, read
+      // against a carrier that moved unseen, seem to say more than they did
+      // (random-620: a check back through the centroid hid the carrier's
+      // marks, and the first slide alone then read free at 0.91). It is
+      // pushed again, once.
+      const bool lost = by_this_push && id == target && !as.failure.empty() &&
+                        !as.observations.empty() && as.observations.back().before.empty();
+      const bool kept_waiting = lost && !waiting.settled && waiting.usable_pushes > 0;
+      if (kept_waiting) {
+        as.verdict = waiting;
+        if (++as.failed_pushes >= 2) as.given_up = true;
+      }
       if (!as.verdict.settled && as.verdict.next == learn::NextPush::kNone) as.given_up = true;
       model::Constraint c = as.verdict.constraint;
+      if (kept_waiting)
+        c.reason = (c.reason ? *c.reason + "; " : std::string()) + "that push told nothing (" +
+                   as.failure +
+                   (as.given_up ? "): twice, so it is not made again" : "): made again");
       c.direction = Rotate(par_now.theta, c.direction);
       c.center = motion::Apply(par_now, c.center);
       if (!as.failure.empty() && !as.verdict.settled && !as.verdict.stands_unchecked)

@@ -422,6 +422,8 @@ struct Classified {
   Eigen::Vector2d axis_center = Eigen::Vector2d::Zero();
   /// The free fit's chi-square per degree of freedom (0: not fitted).
   double misfit = 0;
+  /// How much worse the axis fit's BIC is than the free fit's (inf: none).
+  double axis_over_free_bic = kInf;
 };
 
 Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*>& u,
@@ -774,6 +776,16 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
           k.reason = (k.reason ? *k.reason + "; " : std::string()) + buf;
           return v;
         }
+        // Say why it is no surer (a bound beyond the slide is not excluded).
+        constexpr double kWorthSaying = 0.01;
+        if (bounded > kWorthSaying) {
+          char buf[160];
+          std::snprintf(buf, sizeof buf,
+                        "it went at most %.1f mm from where the scan saw it without a stop: "
+                        "bounded at %.0f%%, by a bound beyond that",
+                        slid * 1e3, 100 * bounded);
+          k.reason = (k.reason ? *k.reason + "; " : std::string()) + buf;
+        }
         if (beyond_bounds) {
           char buf[200];
           std::snprintf(buf, sizeof buf,
@@ -788,6 +800,25 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
                      std::to_string(static_cast<int>(100 * turned_away->end_speed_ratio)) +
                      "% of the finger's speed while turning away as a free body does: not "
                      "checked through its centroid";
+        break;
+      }
+      // A stop that a turn about one point explains about as well: the
+      // pivot held it, not a bound (random-698: an axis child whose outline
+      // turned about its centroid, and a check back through it that did not
+      // move it).
+      // (Over two pushes or more: one push's turn is always a turn about
+      // some point, and a bounded body's check slides it back, which no turn
+      // about that point explains.)
+      if (u.size() >= 2 && c.axis_over_free_bic < o.axis_over_bounded_bic) {
+        k.type = ConstraintType::kAxis;
+        k.center = c.axis_center;
+        k.confidence = std::min(k.confidence, o.axis_over_bounded_confidence);
+        char buf[200];
+        std::snprintf(buf, sizeof buf,
+                      "it stopped, but turned about (%.3f, %.3f), an axis fit %.0f short of the "
+                      "free one in BIC: held on an axis rather than bounded",
+                      c.axis_center.x(), c.axis_center.y(), c.axis_over_free_bic);
+        k.reason = buf;
         break;
       }
       // Free motion that the force limit stopped: it met its bounds.
@@ -887,7 +918,8 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
     cap(o.outline_confidence,
         "its motion, or its carrier's, was seen only in the outline in range images: coarser than "
         "marks");
-  if (k.type == ConstraintType::kFree && k.confidence > o.neighbour_stop_confidence &&
+  // (Said even where it is less sure already: it is what stopped it.)
+  if (k.type == ConstraintType::kFree &&
       std::any_of(u.begin(), u.end(),
                   [](const PushObservation* p) { return p->stopped_by_neighbour; }))
     cap(o.neighbour_stop_confidence,
@@ -948,6 +980,9 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (!(beyond_bounds_confidence >= 0 && beyond_bounds_confidence <= 1))
     return bad("beyond_bounds_confidence must be in [0, 1]");
   if (!(tiny_bounds_m >= 0)) return bad("tiny_bounds_m must be >= 0");
+  if (!(axis_over_bounded_bic >= 0)) return bad("axis_over_bounded_bic must be >= 0");
+  if (!(axis_over_bounded_confidence >= 0 && axis_over_bounded_confidence <= 1))
+    return bad("axis_over_bounded_confidence must be in [0, 1]");
   if (!(tiny_bounds_confidence >= 0 && tiny_bounds_confidence <= 1))
     return bad("tiny_bounds_confidence must be in [0, 1]");
   if (!(still_once_confidence >= 0 && still_once_confidence <= 1))
@@ -1052,6 +1087,7 @@ Verdict ClassifyByModelSelection(const std::vector<PushObservation>& pushes,
     c.motions.push_back(m);
   }
   c.misfit = f.chi2[kFreeM] / std::max(1, f.n - f.k[kFreeM]);
+  c.axis_over_free_bic = bic[kAxisM] - bic[kFreeM];
   Verdict v = Settle(c, u, shape, o);
   v.bic = bic;
   return v;

@@ -265,6 +265,15 @@ struct ClassifyOptions {
   /// wrong: a rail and two axes).
   double tiny_bounds_m = 0.003;
   double tiny_bounds_confidence = 0.75;
+  /// A stop of a body whose motions over two pushes or more a turn about one
+  /// point explains within this of the free fit's BIC is an axis's, not a
+  /// bound's: a body turning about a pivot at or near its centroid slows as
+  /// one held at a bound does, and a push back through the centroid does not
+  /// move it either. Among the final bounded verdicts of seeds 1-240 and
+  /// 361-720 at 1x and 3x with an axis fit, 8 axes and 2 fixed bodies lay
+  /// within 100 and no bounded one (the nearest at 138). 0: never.
+  double axis_over_bounded_bic = 100;
+  double axis_over_bounded_confidence = 0.75;
   /// A free slide that leaves P(bounded) above this (see `bounded_prior`)
   /// after one push is checked by a push back through the centroid: a short
   /// slide, often that of a child whose carrier's top allowed only a short

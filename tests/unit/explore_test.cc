@@ -541,6 +541,27 @@ TEST(ExploreTest, ANodeWithTwoObjectsMarksHeldStillIsPushedAtItsOtherPart) {
   EXPECT_TRUE(SomePushSays(e, "split off it as an object of its own"));
 }
 
+TEST(ExploreTest, ACheckPushThatLostTheCarriersMarksSettlesNothingAndIsMadeAgain) {
+  // random-620: a bounded box on a bounded box slid 12 mm with no stop and
+  // was checked back through its centroid. That push hid all of the
+  // carrier's marks, so it told nothing; read against a carrier that had
+  // moved unseen, the first slide alone then said free at 0.91. The check is
+  // made again, with the carrier followed in range images, and meets the
+  // bound. (The carrier's node stays where it stood before the blind push,
+  // which moved it unseen: the scene scores the carrier unmatched, and so
+  // the child's parent wrong; its type is what this asserts.)
+  const Explored e = Explore(TestData("random-620-check-push-that-hid-the-carriers-marks.json"));
+  bool seen = false;
+  for (const auto& a : e.score.arcs) {
+    if (a.truth_id != "obj2") continue;
+    seen = true;
+    EXPECT_TRUE(a.type_right) << "found " << ToString(a.found) << " at " << a.confidence;
+  }
+  EXPECT_TRUE(seen);
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+  EXPECT_TRUE(SomePushSays(e, "its parent's motion was not seen"));
+}
+
 TEST(ExploreTest, AStopAfterPushingAFreeNeighbourAheadIsTheBodysOwn) {
   // random-509: a bounded box, checked back through its centroid, pushed a
   // free box (already known free) 9.4 mm ahead of it until the force limit

@@ -692,6 +692,44 @@ TEST(ClassifyTest, AStopFartherOutAlongAnAxisThanAnyBoundIsNoBoundOfItsOwn) {
 // Held within a few millimetres both ways: bounded, but a body jammed
 // against a neighbour, or an axis that gave a little, stops as soon
 // (random-150: an axis box flush against a free one, bounded at 0.95).
+TEST(ClassifyTest, AStopThatATurnAboutOnePointExplainsIsAnAxisNotABound) {
+  // Pushed with a moment, it turned about a point 6 mm from where the scan
+  // put its centroid (a coarse outline's place), its centroid slowing to 8%
+  // of the finger's speed; back through the centroid it did not move at the
+  // force limit.
+  // A turn about that point explains both pushes about as well as a free
+  // motion with bounds: the pivot held it (random-698).
+  std::mt19937_64 rng(31);
+  const Eigen::Vector2d c(0.1, 0.05);
+  const Eigen::Vector2d pivot = c + Eigen::Vector2d(0.005, -0.004);
+  PushObservation turned = Observe(AboutPoint(0.6, pivot), {1, 0}, &rng, c);
+  turned.end_speed_ratio = 0.08;
+  turned.finger_travel_m = 0.04;
+  const ChildShape shape = Box(c);
+  const auto doubt = ClassifyByModelSelection({turned}, shape, Options());
+  ASSERT_EQ(doubt.constraint.type, ConstraintType::kFree);  // the pivot is off the centroid
+  ASSERT_EQ(doubt.next, NextPush::kBoundedSide);
+  const model::Motion2 turn = AboutPoint(0.6, pivot);
+  PushObservation held = Observe(model::Motion2{}, {-1, 0}, &rng, motion::Apply(turn, c));
+  held.through_centroid = true;
+  held.blocked = true;
+  held.end_speed_ratio = 0;
+  held.finger_travel_m = 0.001;
+  const auto v = ClassifyByModelSelection({turned, held}, shape, Options());
+  EXPECT_EQ(v.constraint.type, ConstraintType::kAxis);
+  EXPECT_TRUE(v.settled);
+  EXPECT_LE(v.constraint.confidence, Options().axis_over_bounded_confidence);
+  EXPECT_LT((v.constraint.center - pivot).norm(), 1e-3);
+  ASSERT_TRUE(v.constraint.reason);
+  EXPECT_NE(v.constraint.reason->find("held on an axis rather than bounded"), std::string::npos)
+      << *v.constraint.reason;
+  // With the rule off, a bound.
+  ClassifyOptions off = Options();
+  off.axis_over_bounded_bic = 0;
+  EXPECT_EQ(ClassifyByModelSelection({turned, held}, shape, off).constraint.type,
+            ConstraintType::kBounded);
+}
+
 TEST(ClassifyTest, ABoundedBodyThatHardlyMovedIsNoSureBound) {
   std::mt19937_64 rng(8);
   const ClassifyOptions o = Options();
