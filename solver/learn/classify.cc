@@ -870,6 +870,27 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
       // stops as soon (random-150: an axis box flush against a free one,
       // blocked at 1.8 mm with a moment and at 1.5 mm through its centroid,
       // was bounded at 0.95).
+      // Held that near on both sides of the push line (a box of bounds that
+      // small is rare: each side's limit lies anywhere within
+      // `bound_range_m`), it is held where it stands: on an axis where a push
+      // turned it, else fixed. Over seeds 1-240 and 361-720 at 1x and 3x, 11
+      // of the 12 bounded verdicts so near were wrong (7 axes, 3 fixed bodies
+      // and a rail); with this, 7 verdicts: 2 arcs right (random-122, 484),
+      // 3 of the right class, and random-230's 1.9 mm box lost.
+      if (farthest < o.tiny_bounds_m && opposite) {
+        const bool turned = std::isfinite(c.axis_over_free_bic);
+        k.type = turned ? ConstraintType::kAxis : ConstraintType::kFixed;
+        k.limits_x = k.limits_y = Interval{};
+        if (turned) k.center = c.axis_center;
+        k.confidence = std::min(k.confidence, o.tiny_bounds_confidence);
+        char buf[200];
+        std::snprintf(buf, sizeof buf,
+                      "it moved at most %.1f mm from where the scan saw it, stopped both ways: "
+                      "no bound is that near, so it is held where it stands%s",
+                      farthest * 1e3, turned ? ", turning: an axis" : "");
+        k.reason = buf;
+        break;
+      }
       if (farthest < o.tiny_bounds_m && k.confidence > o.tiny_bounds_confidence) {
         k.confidence = o.tiny_bounds_confidence;
         char buf[160];

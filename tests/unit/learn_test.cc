@@ -730,32 +730,47 @@ TEST(ClassifyTest, AStopThatATurnAboutOnePointExplainsIsAnAxisNotABound) {
             ConstraintType::kBounded);
 }
 
-TEST(ClassifyTest, ABoundedBodyThatHardlyMovedIsNoSureBound) {
+TEST(ClassifyTest, ABodyStoppedBothWaysWithinAFewMillimetresIsHeldWhereItStands) {
   std::mt19937_64 rng(8);
   const ClassifyOptions o = Options();
   const Eigen::Vector2d c(0.1, 0.05);
-  auto both_ways = [&](double each_m) {
-    PushObservation out = Observe(AboutPoint(0.05, c, {each_m, 0}), {1, 0}, &rng, c);
-    out.through_centroid = true;
-    out.blocked = true;
-    out.end_speed_ratio = 0;
-    out.finger_travel_m = each_m;
-    const Eigen::Vector2d moved = c + Eigen::Vector2d(each_m, 0);
-    PushObservation back =
-        Observe(AboutPoint(-0.05, moved, {-2 * each_m, 0}), {-1, 0}, &rng, moved);
-    back.through_centroid = true;
-    back.blocked = true;
-    back.end_speed_ratio = 0;
-    back.finger_travel_m = 2 * each_m;
+  // Pushed through its centroid along +x and then back, stopped both ways
+  // `each_m` from where the scan saw it, turning by `turn` each time.
+  auto push = [&](const Eigen::Vector2d& from, double along, double turn) {
+    PushObservation p =
+        Observe(AboutPoint(turn, from, {along, 0}), {along > 0 ? 1.0 : -1.0, 0}, &rng, from);
+    p.through_centroid = true;
+    p.blocked = true;
+    p.end_speed_ratio = 0;
+    p.finger_travel_m = std::abs(along);
+    return p;
+  };
+  auto both_ways = [&](double each_m, double turn) {
+    const PushObservation out = push(c, each_m, turn);
+    const PushObservation back = push(c + Eigen::Vector2d(each_m, 0), -2 * each_m, -turn);
     return ClassifyByModelSelection({out, back}, Box(c + Eigen::Vector2d(-each_m, 0)), o);
   };
-  const auto tiny = both_ways(0.001);
-  EXPECT_EQ(tiny.constraint.type, ConstraintType::kBounded);
-  EXPECT_LE(tiny.constraint.confidence, o.tiny_bounds_confidence);
-  ASSERT_TRUE(tiny.constraint.reason);
-  EXPECT_NE(tiny.constraint.reason->find("moved at most"), std::string::npos)
-      << *tiny.constraint.reason;
-  const auto wide = both_ways(0.008);
+  // One way only: a bound, no surer than the cap, and the other side next.
+  const auto one_way = ClassifyByModelSelection({push(c, 0.001, 0.05)}, Box(c), o);
+  EXPECT_EQ(one_way.constraint.type, ConstraintType::kBounded);
+  EXPECT_FALSE(one_way.settled);
+  EXPECT_LE(one_way.constraint.confidence, o.tiny_bounds_confidence);
+  ASSERT_TRUE(one_way.constraint.reason);
+  EXPECT_NE(one_way.constraint.reason->find("moved at most"), std::string::npos)
+      << *one_way.constraint.reason;
+  // Both ways within 1 mm, turning: held where it stands, on an axis, no
+  // surer than the cap. (Without a turn it slid along one line, which the
+  // rail rule already takes as held: fixed.)
+  const auto turned = both_ways(0.001, 0.05);
+  EXPECT_EQ(turned.constraint.type, ConstraintType::kAxis);
+  EXPECT_TRUE(turned.settled);
+  EXPECT_LE(turned.constraint.confidence, o.tiny_bounds_confidence);
+  ASSERT_TRUE(turned.constraint.reason);
+  EXPECT_NE(turned.constraint.reason->find("no bound is that near"), std::string::npos)
+      << *turned.constraint.reason;
+  EXPECT_EQ(both_ways(0.001, 0.0).constraint.type, ConstraintType::kFixed);
+  // Both ways 8 mm out: bounded, and sure of it.
+  const auto wide = both_ways(0.008, 0.05);
   EXPECT_EQ(wide.constraint.type, ConstraintType::kBounded);
   EXPECT_GT(wide.constraint.confidence, 0.9);
 }
