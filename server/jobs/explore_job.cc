@@ -1799,8 +1799,7 @@ struct Exploration::Impl {
         c.reason = (c.reason ? *c.reason + "; " : std::string()) + "its limit towards " +
                    as.bounded_by + " is where " + as.bounded_by + " stands";
       // Friction x weight from the quasi-static force of a free slide.
-      const std::optional<double> friction_before = a->constraint.friction_weight_n;
-      if (!by_this_push) c.friction_weight_n = friction_before;
+      if (!by_this_push) c.friction_weight_n = a->constraint.friction_weight_n;  // its own push's
       if ((c.type == ConstraintType::kFree || c.type == ConstraintType::kBounded) && id == target &&
           by_this_push && !pushed.value->blocked) {
         if (auto f = friction_from_work ? friction_from_work : SlidingForce(*pushed.value)) {

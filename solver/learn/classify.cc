@@ -865,11 +865,6 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
             "; it touched a neighbour at every stop: turning, it may have jammed against it";
       }
       CapStopsAFreeBodyCouldMake(stops, shape, o, &k);
-      // Hardly moved at all: a bound that near is rare, and a body jammed
-      // against a neighbour, or an axis or fixed body that gave a little,
-      // stops as soon (random-150: an axis box flush against a free one,
-      // blocked at 1.8 mm with a moment and at 1.5 mm through its centroid,
-      // was bounded at 0.95).
       // Held that near on both sides of the push line (a box of bounds that
       // small is rare: each side's limit lies anywhere within
       // `bound_range_m`), it is held where it stands: on an axis where a push
@@ -891,6 +886,11 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         k.reason = buf;
         break;
       }
+      // Hardly moved at all (so far, one way): a bound that near is rare, and a body jammed
+      // against a neighbour, or an axis or fixed body that gave a little,
+      // stops as soon (random-150: an axis box flush against a free one,
+      // blocked at 1.8 mm with a moment and at 1.5 mm through its centroid,
+      // was bounded at 0.95).
       if (farthest < o.tiny_bounds_m && k.confidence > o.tiny_bounds_confidence) {
         k.confidence = o.tiny_bounds_confidence;
         char buf[160];
