@@ -94,6 +94,15 @@ TEST(ClassifyTest, AFreeSlideLeavesBoundsBeyondItAsLikelyAsTheirShare) {
       {Observe(AboutPoint(0.12, {0.1, 0.05}, {0.015, 0.0}), {1, 0}, &rng)}, Box(), o);
   EXPECT_LT(mid.constraint.confidence, 0.9);
   EXPECT_GT(mid.constraint.confidence, 0.8);
+  // Left unchecked, it says why it is no surer.
+  ClassifyOptions unchecked = o;
+  unchecked.check_slide_bounded = 1;
+  const auto left = ClassifyByModelSelection(
+      {Observe(AboutPoint(0.12, {0.1, 0.05}, {0.015, 0.0}), {1, 0}, &rng)}, Box(), unchecked);
+  EXPECT_TRUE(left.settled);
+  ASSERT_TRUE(left.constraint.reason);
+  EXPECT_NE(left.constraint.reason->find("without a stop: bounded at 1"), std::string::npos)
+      << *left.constraint.reason;
 }
 
 // A slide so short that a bound stays likely (P(bounded) above
