@@ -35,6 +35,11 @@ double LineAngle(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return std::acos(std::min(1.0, c));
 }
 
+// Adds `why` to the reasons a verdict gives.
+void AddReason(model::Constraint* k, const std::string& why) {
+  k->reason = (k->reason ? *k->reason + "; " : std::string()) + why;
+}
+
 std::vector<const PushObservation*> UsablePushes(const std::vector<PushObservation>& pushes,
                                                  int min_marks) {
   std::vector<const PushObservation*> out;
@@ -773,7 +778,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
                         "slid only %.1f mm without a stop, so bounded at %.0f%%: a push back "
                         "through its centroid checks it",
                         slid * 1e3, 100 * bounded);
-          k.reason = (k.reason ? *k.reason + "; " : std::string()) + buf;
+          AddReason(&k, buf);
           return v;
         }
         // Say why it is no surer (a bound beyond the slide is not excluded).
@@ -784,7 +789,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
                         "it went at most %.1f mm from where the scan saw it without a stop: "
                         "bounded at %.0f%%, by a bound beyond that",
                         slid * 1e3, 100 * bounded);
-          k.reason = (k.reason ? *k.reason + "; " : std::string()) + buf;
+          AddReason(&k, buf);
         }
         if (beyond_bounds) {
           char buf[200];
@@ -792,14 +797,14 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
                         "stopped %.1f mm along an axis from where the scan saw it, beyond any "
                         "bound (%.0f mm): held by something not in the model, and taken as free",
                         *beyond_bounds * 1e3, o.bound_range_m * 1e3);
-          k.reason = (k.reason ? *k.reason + "; " : std::string()) + buf;
+          AddReason(&k, buf);
           k.confidence = std::min(k.confidence, o.beyond_bounds_confidence);
         }
         if (turned_away)
-          k.reason = (k.reason ? *k.reason + "; " : std::string()) + "slowed to " +
-                     std::to_string(static_cast<int>(100 * turned_away->end_speed_ratio)) +
-                     "% of the finger's speed while turning away as a free body does: not "
-                     "checked through its centroid";
+          AddReason(&k, "slowed to " +
+                            std::to_string(static_cast<int>(100 * turned_away->end_speed_ratio)) +
+                            "% of the finger's speed while turning away as a free body does: not "
+                            "checked through its centroid");
         break;
       }
       // A stop that a turn about one point explains about as well: the
@@ -926,7 +931,7 @@ Verdict Settle(const Classified& c, const std::vector<const PushObservation*>& u
   model::Constraint& k = v.constraint;
   auto cap = [&](double limit, const char* why) {
     k.confidence = std::min(k.confidence, limit);
-    k.reason = (k.reason ? *k.reason + "; " : std::string()) + why;
+    AddReason(&k, why);
   };
   if (k.confidence > 0 && std::any_of(u.begin(), u.end(), [](const PushObservation* p) {
         return p->carrier_turn_assumed;

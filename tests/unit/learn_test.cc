@@ -1153,6 +1153,7 @@ TEST(ClassifyTest, AProbabilityOptionOutsideZeroToOneIsRefusedByName) {
       {&ClassifyOptions::still_once_confidence, "still_once_confidence"},
       {&ClassifyOptions::took_carrier_share, "took_carrier_share"},
       {&ClassifyOptions::took_carrier_child_share, "took_carrier_child_share"},
+      {&ClassifyOptions::axis_over_bounded_confidence, "axis_over_bounded_confidence"},
   };
   for (const auto& [field, name] : probabilities) {
     for (const double bad : {-0.1, 1.5, std::nan("")}) {
@@ -1163,9 +1164,10 @@ TEST(ClassifyTest, AProbabilityOptionOutsideZeroToOneIsRefusedByName) {
     }
   }
   const std::pair<double ClassifyOptions::*, const char*> others[] = {
-      {&ClassifyOptions::still_once_min_arm_m, "still_once_min_arm_m"},  // >= 0
-      {&ClassifyOptions::held_force_min_n, "held_force_min_n"},          // >= 0
-      {&ClassifyOptions::held_force_ratio, "held_force_ratio"},          // > 1
+      {&ClassifyOptions::still_once_min_arm_m, "still_once_min_arm_m"},    // >= 0
+      {&ClassifyOptions::held_force_min_n, "held_force_min_n"},            // >= 0
+      {&ClassifyOptions::axis_over_bounded_bic, "axis_over_bounded_bic"},  // >= 0
+      {&ClassifyOptions::held_force_ratio, "held_force_ratio"},            // > 1
   };
   for (const auto& [field, name] : others) {
     for (const double bad : {-0.001, std::nan("")}) {
