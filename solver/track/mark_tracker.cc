@@ -170,6 +170,24 @@ std::optional<std::size_t> TakeNearest(const std::vector<Eigen::Vector2d>& world
   return at;
 }
 
+// Which of `found` lie at (within 1.5 px of) a mark `seen` gives a body,
+// but those of body `except`.
+std::vector<bool> AtSeenMarks(const CameraFrame& frame,
+                              const std::vector<observe::DetectedMark>& found,
+                              const std::vector<Body>& bodies,
+                              const std::vector<std::vector<std::optional<Eigen::Vector2d>>>& seen,
+                              std::optional<std::size_t> except) {
+  std::vector<bool> at(found.size(), false);
+  for (std::size_t c = 0; c < bodies.size(); ++c)
+    for (const auto& p : seen[c]) {
+      if (!p || c == except) continue;
+      const Eigen::Vector2d px = frame.Project({p->x(), p->y(), bodies[c].top_height_m});
+      for (std::size_t k = 0; k < found.size(); ++k)
+        at[k] = at[k] || (found[k].pixel - px).norm() < 1.5;
+    }
+  return at;
+}
+
 }  // namespace
 
 void BodyTrack::Pairs(motion::Points2* before, motion::Points2* after) const {
@@ -277,12 +295,12 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
       // Still lost in the frame after the push, where nothing moves and the
       // finger is gone: searched again from where its marks last put it, as
       // far as it can have gone since (a coasted prediction may have run off:
-      // random-117's child, lost for 12 frames against its bound).
+      // random-117's child, lost for 12 frames against its bound; or it spun
+      // off the gates in that frame alone: random-112's child, followed to
+      // the last frame and then seen by one mark).
       matched = 0;
       for (const auto& p : seen[b]) matched += p.has_value();
-      if (matched >= 2 || f + 1 != frames.size() || r.bodies[b].frames_coasted == 0 ||
-          !(o.last_frame_search_m > 0))
-        continue;
+      if (matched >= 2 || f + 1 != frames.size() || !(o.last_frame_search_m > 0)) continue;
       motion::Points2 from_last;
       for (std::size_t i = 0; i < bodies[b].marks.size(); ++i)
         from_last.push_back(
@@ -292,15 +310,37 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
           frames[f], depth, RegionsAround(frames[f], {bodies[b]}, {from_last}, reach + o.gate_m),
           o.marks);
       // What another body's marks are stays theirs.
-      std::vector<bool> far_taken(far.size(), false);
-      for (std::size_t c = 0; c < bodies.size(); ++c)
-        for (const auto& p : seen[c]) {
-          if (!p || c == b) continue;
-          const Eigen::Vector2d px = frames[f].Project({p->x(), p->y(), bodies[c].top_height_m});
-          for (std::size_t k = 0; k < far.size(); ++k)
-            far_taken[k] = far_taken[k] || (far[k].pixel - px).norm() < 1.5;
-        }
+      std::vector<bool> far_taken = AtSeenMarks(frames[f], far, bodies, seen, b);
       Reacquire(frames[f], far, bodies[b], from_last, o.gate_m, reach, &far_taken, &seen[b]);
+    }
+    // In the frame after the push, a group of a body's marks that its
+    // motion and their own lost while the rest stayed found may be another
+    // object the volume took for part of it, turned or shoved away
+    // (random-137: an axis disc beside a free one, one node; the disc's
+    // four marks went 10 mm in a frame as it turned): searched for as a
+    // rigid pattern of their own from where each was last seen, so that the
+    // second motion shows and the node splits.
+    if (f + 1 == frames.size() && o.last_frame_search_m > 0) {
+      for (std::size_t b = 0; b < bodies.size(); ++b) {
+        std::vector<std::size_t> lost;
+        int matched = 0;
+        for (std::size_t i = 0; i < seen[b].size(); ++i) {
+          matched += seen[b][i].has_value();
+          if (!seen[b][i] && r.bodies[b].first[i] && mark_at[b][i]) lost.push_back(i);
+        }
+        if (matched < 2 || lost.size() < 2) continue;
+        Body group{bodies[b].id, bodies[b].top_height_m, {}};
+        for (std::size_t i : lost) group.marks.push_back(*mark_at[b][i]);
+        const double reach = o.search_m + o.last_frame_search_m;
+        const auto far = observe::DetectMarksIn(
+            frames[f], depth, RegionsAround(frames[f], {group}, {group.marks}, reach + o.gate_m),
+            o.marks);
+        std::vector<bool> far_taken = AtSeenMarks(frames[f], far, bodies, seen, std::nullopt);
+        std::vector<std::optional<Eigen::Vector2d>> found_again(lost.size());
+        Reacquire(frames[f], far, group, group.marks, o.gate_m, reach, &far_taken, &found_again);
+        for (std::size_t k = 0; k < lost.size(); ++k)
+          if (found_again[k]) seen[b][lost[k]] = found_again[k];
+      }
     }
     for (std::size_t b = 0; b < bodies.size(); ++b) {
       BodyTrack& t = r.bodies[b];

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "devices/camera/camera.h"
+#include "solver/learn/model_update.h"
 #include "solver/motion/rigid_fit.h"
 #include "tests/support/random_scene.h"
 
@@ -301,6 +302,52 @@ TEST(MarkTrackTest, ABodyLostUntilThePushEndedIsFoundAgainWhereItStopped) {
   EXPECT_LT(narrow_found, 2);
 }
 
+// Followed frame by frame through the push, a body spins away in the last
+// frame (random-112's bounded child, freed at the end of its check push):
+// none of its marks is in a gate there, nor near its prediction, and it is
+// searched for as one that coasted would be.
+TEST(MarkTrackTest, ABodyThatSpunAwayInTheLastFrameIsFoundWhereItStopped) {
+  const scene::Scene s = Blocks(3, 1);
+  const world::Snapshot start = world::SnapshotAtRest(s);
+  devices::EmulatedCamera camera([&] { return start; }, s.devices.camera, s.Seed());
+  const Eigen::Vector3d c = start.solids[0].world_T_body.translation();
+  auto moved = [&](const Eigen::Vector2d& slide, double turn) {
+    world::Snapshot w = start;
+    w.solids[0].world_T_body = Eigen::Translation3d(c + Eigen::Vector3d(slide.x(), slide.y(), 0)) *
+                               Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()) *
+                               Eigen::Translation3d(-c) * start.solids[0].world_T_body;
+    return w;
+  };
+  std::vector<CameraFrame> frames;
+  for (int i = 0; i <= 5; ++i)
+    frames.push_back(camera.Render(moved({0.002 * i, 0}, 0), std::nullopt, i));
+  // Its centre 27 mm off its pace, beyond the search around the prediction
+  // (and unlike the spacing of its marks, which would put one on another's).
+  const double kTurn = 10.0 * M_PI / 180;
+  const Eigen::Vector2d kEnd(0.036, 0.012);
+  frames.push_back(camera.Render(moved(kEnd, kTurn), std::nullopt, 6));
+  const Body body = BodyOf(start.solids[0]);
+  model::Motion2 truth;
+  truth.theta = kTurn;
+  truth.t = c.head<2>() + kEnd - Eigen::Rotation2Dd(kTurn) * c.head<2>();
+
+  const BodyTrack t = TrackMarks(frames, {body}).bodies[0];
+  EXPECT_EQ(t.frames_coasted, 0) << "followed in every frame, the last by the search";
+  int found = 0;
+  for (std::size_t k = 0; k < body.marks.size(); ++k) {
+    if (!t.last[k]) continue;
+    ++found;
+    EXPECT_LT((*t.last[k] - motion::Apply(truth, body.marks[k])).norm(), kMarkTolM) << "mark " << k;
+  }
+  EXPECT_GE(found, 3);
+  TrackOptions narrow;
+  narrow.last_frame_search_m = 0;
+  int narrow_found = 0;
+  for (const auto& p : TrackMarks(frames, {body}, narrow).bodies[0].last)
+    narrow_found += p.has_value();
+  EXPECT_LT(narrow_found, 2) << "the gates alone found it: the test shows nothing";
+}
+
 // A frame of `start` with its first solid turned by `theta` about its base
 // centre and shifted by `shift`.
 CameraFrame TurnedBlock(devices::EmulatedCamera& camera, const world::Snapshot& start, double theta,
@@ -423,6 +470,60 @@ TEST(MarkTrackTest, ACarrierMarkHalfHiddenByItsTallChildDoesNotTurnTheCarrier) {
   EXPECT_LT(std::abs(robust.value->motion.theta), 5e-4) << "the box did not turn";
   for (const auto& p : before)
     EXPECT_LT((motion::Apply(robust.value->motion, p) - p).norm(), 1e-4) << "nor move";
+}
+
+// Two blocks the volume took for one object: one slides a little, the other
+// turns 35 degrees in the last frame, so far that none of its marks lies in
+// the gate of the body's motion or of its own. In the frame after the push
+// they are searched for as a pattern of their own, and then show the second
+// motion that splits the node.
+TEST(MarkTrackTest, MarksOfAPartThatTurnedAwayAreFoundAgainAfterThePush) {
+  scene::Scene s = Blocks(5, 2);
+  s.objects[1].shape = s.objects[0].shape;  // one top height, as one node has
+  s.objects[1].pose.x = s.objects[0].pose.x + 0.06;
+  const world::Snapshot start = world::SnapshotAtRest(s);
+  devices::EmulatedCamera camera([&] { return start; }, s.devices.camera, s.Seed());
+  const Eigen::Vector3d c1 = start.solids[1].world_T_body.translation();
+  const double kTurn = 35.0 * M_PI / 180;
+  auto moved = [&](double slide, double turn) {
+    world::Snapshot w = start;
+    w.solids[0].world_T_body.pretranslate(Eigen::Vector3d(slide, 0, 0));
+    w.solids[1].world_T_body = Eigen::Translation3d(c1) *
+                               Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()) *
+                               Eigen::Translation3d(-c1) * start.solids[1].world_T_body;
+    return w;
+  };
+  const std::vector<CameraFrame> frames = {camera.Render(moved(0, 0), std::nullopt, 0.0),
+                                           camera.Render(moved(0.002, 0.05), std::nullopt, 0.2),
+                                           camera.Render(moved(0.004, kTurn), std::nullopt, 0.4)};
+  Body merged = BodyOf(start.solids[0]);
+  const Body second = BodyOf(start.solids[1]);
+  const std::size_t own = merged.marks.size();
+  for (const auto& p : second.marks) merged.marks.push_back(p);
+  ASSERT_EQ(merged.marks.size(), 8u);
+
+  model::Motion2 turned;
+  turned.theta = kTurn;
+  turned.t = c1.head<2>() - Eigen::Rotation2Dd(kTurn) * c1.head<2>();
+  const BodyTrack t = TrackMarks(frames, {merged}).bodies[0];
+  for (std::size_t k = own; k < merged.marks.size(); ++k) {
+    ASSERT_TRUE(t.last[k]) << "mark " << k << " of the turned block";
+    EXPECT_LT((*t.last[k] - motion::Apply(turned, merged.marks[k])).norm(), kMarkTolM)
+        << "mark " << k;
+  }
+  motion::Points2 before, after;
+  t.Pairs(&before, &after);
+  const auto groups = learn::FindSecondMotion(before, after, learn::SecondMotionOptions{});
+  ASSERT_TRUE(groups) << "the two motions part the marks";
+  EXPECT_EQ(groups->size(), own);
+
+  // Without the search after the push the turned block's marks stay lost.
+  TrackOptions narrow;
+  narrow.last_frame_search_m = 0;
+  const BodyTrack nt = TrackMarks(frames, {merged}, narrow).bodies[0];
+  int found = 0;
+  for (std::size_t k = own; k < merged.marks.size(); ++k) found += nt.last[k].has_value();
+  EXPECT_LT(found, 2) << "the gates alone found them: the test shows nothing";
 }
 
 // The mark noise is measured on two frames of a still scene before the first
