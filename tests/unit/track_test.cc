@@ -343,8 +343,8 @@ TEST(MarkTrackTest, ABodyThatSpunAwayInTheLastFrameIsFoundWhereItStopped) {
   TrackOptions narrow;
   narrow.last_frame_search_m = 0;
   int narrow_found = 0;
-  for (const auto& p : TrackMarks(frames, {body}, narrow).bodies[0].last)
-    narrow_found += p.has_value();
+  const TrackResult narrow_result = TrackMarks(frames, {body}, narrow);
+  for (const auto& p : narrow_result.bodies[0].last) narrow_found += p.has_value();
   EXPECT_LT(narrow_found, 2) << "the gates alone found it: the test shows nothing";
 }
 
