@@ -316,8 +316,9 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
     // In the frame after the push, a group of a body's marks that its
     // motion and their own lost while the rest stayed found may be another
     // object the volume took for part of it, turned or shoved away
-    // (random-137: an axis disc beside a free one, one node; the disc's
-    // four marks went 10 mm in a frame as it turned): searched for as a
+    // (random-137: an axis disc beside a free one, one node; as the disc
+    // turned, its four marks left their gates, one of them 10 mm off in two
+    // frames, and none was seen in the last): searched for as a
     // rigid pattern of their own from where each was last seen, so that the
     // second motion shows and the node splits.
     if (f + 1 == frames.size() && o.last_frame_search_m > 0) {
