@@ -188,6 +188,22 @@ std::vector<bool> AtSeenMarks(const CameraFrame& frame,
   return at;
 }
 
+// The frame after the push searched for `where`'s marks (as they last
+// stood) as far as a body can have gone since, `search_m` plus
+// `last_frame_search_m` around them, on detections no body but `except`
+// has in `seen`; what is found goes to `out`, one per mark of `where`.
+void SearchAfterPush(const CameraFrame& frame, double depth, const Body& where,
+                     const std::vector<Body>& bodies,
+                     const std::vector<std::vector<std::optional<Eigen::Vector2d>>>& seen,
+                     std::optional<std::size_t> except, const TrackOptions& o,
+                     std::vector<std::optional<Eigen::Vector2d>>* out) {
+  const double reach = o.search_m + o.last_frame_search_m;
+  const auto far = observe::DetectMarksIn(
+      frame, depth, RegionsAround(frame, {where}, {where.marks}, reach + o.gate_m), o.marks);
+  std::vector<bool> taken = AtSeenMarks(frame, far, bodies, seen, except);
+  Reacquire(frame, far, where, where.marks, o.gate_m, reach, &taken, out);
+}
+
 }  // namespace
 
 void BodyTrack::Pairs(motion::Points2* before, motion::Points2* after) const {
@@ -305,13 +321,9 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
       for (std::size_t i = 0; i < bodies[b].marks.size(); ++i)
         from_last.push_back(
             motion::Apply(last_fitted[b], r.bodies[b].first[i].value_or(bodies[b].marks[i])));
-      const double reach = o.search_m + o.last_frame_search_m;
-      const auto far = observe::DetectMarksIn(
-          frames[f], depth, RegionsAround(frames[f], {bodies[b]}, {from_last}, reach + o.gate_m),
-          o.marks);
       // What another body's marks are stays theirs.
-      std::vector<bool> far_taken = AtSeenMarks(frames[f], far, bodies, seen, b);
-      Reacquire(frames[f], far, bodies[b], from_last, o.gate_m, reach, &far_taken, &seen[b]);
+      SearchAfterPush(frames[f], depth, {bodies[b].id, bodies[b].top_height_m, from_last}, bodies,
+                      seen, b, o, &seen[b]);
     }
     // In the frame after the push, a group of a body's marks that its
     // motion and their own lost while the rest stayed found may be another
@@ -332,13 +344,8 @@ TrackResult TrackMarks(const std::vector<CameraFrame>& frames, const std::vector
         if (matched < 2 || lost.size() < 2) continue;
         Body group{bodies[b].id, bodies[b].top_height_m, {}};
         for (std::size_t i : lost) group.marks.push_back(*mark_at[b][i]);
-        const double reach = o.search_m + o.last_frame_search_m;
-        const auto far = observe::DetectMarksIn(
-            frames[f], depth, RegionsAround(frames[f], {group}, {group.marks}, reach + o.gate_m),
-            o.marks);
-        std::vector<bool> far_taken = AtSeenMarks(frames[f], far, bodies, seen, std::nullopt);
         std::vector<std::optional<Eigen::Vector2d>> found_again(lost.size());
-        Reacquire(frames[f], far, group, group.marks, o.gate_m, reach, &far_taken, &found_again);
+        SearchAfterPush(frames[f], depth, group, bodies, seen, std::nullopt, o, &found_again);
         for (std::size_t k = 0; k < lost.size(); ++k)
           if (found_again[k]) seen[b][lost[k]] = found_again[k];
       }
