@@ -15,6 +15,7 @@
 #include "solver/learn/model_update.h"
 #include "solver/model/model_json.h"
 #include "solver/motion/rigid_fit.h"
+#include "solver/observe/viewpoints.h"
 #include "solver/track/outline_tracker.h"
 #include "solver/track/push_picture.h"
 
@@ -715,6 +716,25 @@ struct Exploration::Impl {
         top_error = img.error;
       }
     }
+    // The body whose outline will stand in for its marks is seen from the
+    // side too: the top view sees only the rim of a top its child covers.
+    std::string side_body;
+    std::optional<Eigen::Isometry3d> side_view;
+    std::optional<RangeImage> side_before;
+    if (top_before && o.side_view_outline) {
+      side_body = parent_unmarked || parent_marks_at_risk ? parent : target;
+      if (const model::Node* n = m.FindNode(side_body)) {
+        std::vector<observe::Standing> others;
+        for (const auto& other : m.nodes)
+          if (other.kind == model::NodeKind::kObject && other.id != side_body)
+            others.push_back({other.footprint, other.bbox_min.z(), other.top_height});
+        side_view = observe::SideViewOf({n->footprint, n->bbox_min.z(), n->top_height}, others);
+      }
+      if (side_view && d.manipulator.MoveSensorTo(*side_view).ok()) {
+        if (auto img = d.range_sensor.Capture(*side_view); img.ok()) side_before = *img.value;
+      }
+      if (!d.manipulator.MoveSensorTo(top_view).ok()) side_before.reset();
+    }
     if (target_unmarked && !top_before) {
       st.given_up = true;
       st.failure = "saw " + std::to_string(target_node->markers.size()) +
@@ -1019,18 +1039,32 @@ struct Exploration::Impl {
     if (top_before) {
       auto top_after = d.range_sensor.Capture(top_view);
       if (top_after.ok()) top_after_image = *top_after.value;
+      std::optional<RangeImage> side_after;
+      if (side_before && d.manipulator.MoveSensorTo(*side_view).ok())
+        if (auto img = d.range_sensor.Capture(*side_view); img.ok()) side_after = *img.value;
       auto by_outline = [&](const std::string& id, const std::vector<Motion2>& starts = {}) {
         const model::Node* n = m.FindNode(id);
         if (!top_after.ok()) {
           outline_error[id] = "no top range image after the push (" + top_after.error + ")";
           return;
         }
-        // Its neighbours on the same base, whose sides stand in its height band.
+        // Its neighbours on the same base, whose sides stand in its height
+        // band, where they were and, where the push moved them, where they
+        // went (a view from the side sees the sides of a flush neighbour it
+        // shoved along).
         std::vector<Polygon2> others;
-        for (const auto& other : m.nodes)
-          if (other.kind == model::NodeKind::kObject && other.id != id &&
-              std::abs(other.bbox_min.z() - n->bbox_min.z()) < kSameBaseM)
-            others.push_back(other.footprint);
+        for (const auto& other : m.nodes) {
+          if (other.kind != model::NodeKind::kObject || other.id == id ||
+              std::abs(other.bbox_min.z() - n->bbox_min.z()) >= kSameBaseM)
+            continue;
+          others.push_back(other.footprint);
+          if (const auto it = seen.find(other.id); it != seen.end() && it->second.motion) {
+            Polygon2 moved;
+            for (const auto& q : other.footprint)
+              moved.push_back(motion::Apply(*it->second.motion, q));
+            others.push_back(moved);
+          }
+        }
         // Its one mark, too few for a motion of its own, tells the outline's
         // fits apart (random-115: a pinned box under a tall cylinder turned
         // 88 degrees; its one mark showed it, its outline fitted 3 degrees).
@@ -1040,13 +1074,18 @@ struct Exploration::Impl {
         if (const auto it = seen.find(id); it != seen.end() && !it->second.motion &&
                                            it->second.before.size() == 1 && n->markers.size() == 1)
           marks.emplace_back(it->second.before[0], it->second.after[0]);
-        auto t = track::TrackOutline(*top_before, *top_after.value, n->footprint, n->bbox_min.z(),
-                                     n->top_height, learn::IsRound(n->footprint), kOutline, others,
-                                     marks, starts);
+        std::vector<track::OutlineView> views{{&*top_before, &*top_after.value}};
+        if (id == side_body && side_after) views.push_back({&*side_before, &*side_after});
+        auto t = track::TrackOutline(views, n->footprint, n->bbox_min.z(), n->top_height,
+                                     learn::IsRound(n->footprint), kOutline, others, marks, starts);
         if (!t.ok()) {
           outline_error[id] = t.error;
           return;
         }
+        if (t.value->side_points > 0)
+          mark_notes.push_back(id + Fmt("'s outline was fitted from the top and from the side (%d "
+                                        "of its %d points)",
+                                        t.value->side_points, t.value->points));
         if (t.value->mark_miss_m && *t.value->mark_miss_m > kOutline.mark_agree_m)
           lone_mark_missed[id] = marks.front();
         // Four points about the centroid stand in for marks.
@@ -1107,10 +1146,10 @@ struct Exploration::Impl {
         by_outline(target);
         if (outline_error.count(target)) {
           seen[target].error =
-              marks + "; its outline in the top range images: " + outline_error[target];
+              marks + "; its outline in the range images: " + outline_error[target];
           outline_error.erase(target);
         } else {
-          mark_notes.push_back(marks + ": followed by its outline in the top range images");
+          mark_notes.push_back(marks + ": followed by its outline in the range images");
         }
       }
       // (A carrier the camera tracked with too few marks is in `seen`
@@ -1243,7 +1282,15 @@ struct Exploration::Impl {
         // the child's motion relative to it is taken as if it had not turned,
         // and the classifier neither trusts the child's relative turn nor
         // gives the verdict more than a guess's confidence.
-        carrier_turn_assumed = outline_turn_unknown.count(par) && par_motion->t.norm() > 0.001;
+        // So is one that stayed in place but is known to turn there: an axis
+        // (the cylinder of random-7, covered by the box on it and seen from
+        // the side: the box was free at 0.75 on a carrier taken as not turned).
+        const auto carrier = state.find(par);
+        const bool turns_in_place =
+            carrier != state.end() && carrier->second.verdict.settled &&
+            carrier->second.verdict.constraint.type == ConstraintType::kAxis;
+        carrier_turn_assumed =
+            outline_turn_unknown.count(par) && (par_motion->t.norm() > 0.001 || turns_in_place);
         // A carrier settled as a rail on the floor does not turn, and slides
         // only along its rail: its marks' (or round outline's) mean slide
         // along the rail is its motion (random-95 at 3x: an axis on a rail,
@@ -1479,7 +1526,8 @@ struct Exploration::Impl {
       }
       obs.touched = pushed.value->touched;
       obs.direction = Rotate(-par_since.theta, ev.direction);
-      obs.turn_seen = !outline_turn_unknown.count(id) && !carrier_turn_assumed;
+      obs.own_turn_seen = !outline_turn_unknown.count(id);
+      obs.turn_seen = obs.own_turn_seen && !carrier_turn_assumed;
       obs.carrier_turn_assumed = carrier_turn_assumed;
       obs.carrier_still_confidence = carrier_still_confidence;
       if (par != model::kFloorId && par_motion) {
@@ -1506,7 +1554,7 @@ struct Exploration::Impl {
             carrier_rail_sigma ? *carrier_rail_sigma : CarriedSigma(ps->covariance, cs.after));
       if (!cs.motion) {
         as.failure = outline_error.count(id)
-                         ? "its outline in the top range images: " + outline_error[id]
+                         ? "its outline in the range images: " + outline_error[id]
                          : cs.why_no_motion();
         // Where it went is not known now: pushing again would be blind.
         as.given_up = true;

@@ -52,6 +52,10 @@ struct ExploreJobOptions {
   /// may be two flush objects the scan merged: a push that it stood still
   /// under does not settle it alone (0: never suspected).
   int marks_per_object = 4;
+  /// A body followed by its outline (no marks, or a carrier whose marks its
+  /// child may hide) is also seen from the side before and after the push,
+  /// and both views' outlines are fitted at once.
+  bool side_view_outline = true;
   learn::LeftBehindOptions left_behind;
   bool IsValid(std::string* why) const;
 };

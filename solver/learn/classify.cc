@@ -459,6 +459,17 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
               ? "never turned, and its top is hidden, so it may be round: fixed, unless an axis "
                 "the finger could not turn"
               : nullptr;
+      // Round, followed by its outline alone, and the finger went on: it
+      // turned on an axis, or the finger slid off it, and no image shows
+      // which (the desk's cup with every mark hidden, once its saucer was
+      // seen from the side, was fixed at 0.50).
+      if (maybe_axis && std::none_of(u.begin(), u.end(), [](const PushObservation* p) {
+            return p->own_turn_seen || p->blocked;
+          }))
+        return unsettled(NextPush::kNone,
+                         "its centre stayed, but it is round and followed by its outline, which "
+                         "shows no turn, and the finger went on: an axis, or fixed and the "
+                         "finger slid off it");
       if (MaxDirectionSpread(u) < o.min_direction_change_rad) {
         // Held at the force limit with a moment, in one direction: only a
         // rail across that push stays so (Fig. 9's priority asks for another

@@ -77,6 +77,9 @@ struct PushObservation {
   /// false when a turn could not have been seen (a round body followed by its
   /// outline): sliding without turning then says nothing about a rail.
   bool turn_seen = true;
+  /// false when its own turn could not have been seen (a round body followed
+  /// by its outline), whatever its carrier's.
+  bool own_turn_seen = true;
   /// The carrier moved, or may have turned on its axis, but its turn could not
   /// be seen (a round outline, or none):
   /// `before`/`after` take it as not turned, so the verdict is a guess.

@@ -112,4 +112,58 @@ Result<ViewpointPlan> PlanViewpoints(const RangeImage& top, const ViewpointOptio
   return R::Ok(plan);
 }
 
+std::optional<Eigen::Isometry3d> SideViewOf(const Standing& body,
+                                            const std::vector<Standing>& others,
+                                            const BodyViewOptions& o) {
+  const Polygon2& f = body.footprint;
+  if (f.size() < 3) return std::nullopt;
+  const Eigen::Vector2d c = PolygonCentroid(f);
+  std::vector<Eigen::Vector2d> dirs;
+  if (f.size() <= 8) {
+    for (const auto& v : f)
+      if ((v - c).norm() > 1e-6) dirs.push_back((v - c).normalized());
+  }
+  if (dirs.empty())
+    for (int k = 0; k < 8; ++k) dirs.emplace_back(std::cos(k * M_PI / 4), std::sin(k * M_PI / 4));
+  const double mid = 0.5 * (body.base_m + body.top_m);
+  const double run = o.distance_m * std::cos(o.elevation_rad);
+  const double rise = std::tan(o.elevation_rad);
+  // Points along the sides at half height, and the lines of sight from them.
+  std::vector<Eigen::Vector2d> sides;
+  for (std::size_t i = 0; i < f.size(); ++i)
+    for (int k = 0; k < 4; ++k)
+      sides.push_back(f[i] + (f[(i + 1) % f.size()] - f[i]) * (k + 0.5) / 4);
+  std::optional<Eigen::Isometry3d> best;
+  double best_cut = 2;
+  for (const Eigen::Vector2d& a : dirs) {
+    const Eigen::Vector3d eye(c.x() + run * a.x(), c.y() + run * a.y(),
+                              mid + o.distance_m * std::sin(o.elevation_rad));
+    if (eye.norm() > o.max_reach_m - 1e-3 || eye.z() < o.min_sensor_height_m) continue;
+    int facing = 0, cut = 0;
+    for (const auto& p : sides) {
+      const Eigen::Vector2d to_eye = (eye.head<2>() - p).normalized();
+      // Facing the sensor: just outside it towards the eye is outside the body.
+      if (PolygonContains(f, p + 0.002 * to_eye)) continue;
+      ++facing;
+      bool hidden = false;
+      for (double s = 0.002; s < run && !hidden; s += 0.004) {
+        const Eigen::Vector2d q = p + s * to_eye;
+        const double h = mid + s * rise;
+        for (const auto& other : others)
+          if (h >= other.base_m && h <= other.top_m && PolygonContains(other.footprint, q)) {
+            hidden = true;
+            break;
+          }
+      }
+      cut += hidden;
+    }
+    const double share = facing > 0 ? static_cast<double>(cut) / facing : 1.0;
+    if (share < best_cut) {
+      best_cut = share;
+      best = LookAt(eye, Eigen::Vector3d(c.x(), c.y(), mid));
+    }
+  }
+  return best;
+}
+
 }  // namespace hv::observe

@@ -3,10 +3,13 @@
 // extent and plane of symmetry, then the four side viewpoints.
 
 #include <array>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
 
+#include "solver/core/footprint.h"
 #include "solver/core/result.h"
 #include "solver/core/sensor_data.h"
 
@@ -49,5 +52,28 @@ struct ViewpointPlan {
 
 /// Fails with a reason when the top view sees no objects or has no returns.
 Result<ViewpointPlan> PlanViewpoints(const RangeImage& top, const ViewpointOptions& options = {});
+
+/// A body seen from above as a footprint between two heights.
+struct Standing {
+  Polygon2 footprint;
+  double base_m = 0, top_m = 0;
+};
+
+struct BodyViewOptions {
+  double distance_m = 0.35;                  ///< from the body's centre to the sensor
+  double elevation_rad = 45.0 * M_PI / 180;  ///< of the line of sight above the horizontal
+  double max_reach_m = 1.2;                  ///< as ViewpointOptions
+  double min_sensor_height_m = 0.05;
+};
+
+/// A view down onto one body from the side, which sees its vertical sides
+/// (the top view sees only the rim of a top its child covers). Of the
+/// directions towards its corners (towards the compass points for a round
+/// or many-cornered footprint), each showing two sides of a box, the one
+/// where the fewest of the lines of sight from its sides are cut by `others`;
+/// nullopt where none is within the arm's reach.
+std::optional<Eigen::Isometry3d> SideViewOf(const Standing& body,
+                                            const std::vector<Standing>& others,
+                                            const BodyViewOptions& options = {});
 
 }  // namespace hv::observe

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "solver/motion/rigid_fit.h"
 
@@ -80,6 +81,27 @@ IcpResult Icp(const Points& src, const Points& dst, model::Motion2 m, bool rotat
   return r;
 }
 
+// A view whose optical axis is more than about 18 degrees off the vertical.
+bool FromTheSide(const RangeImage& image) {
+  return image.world_T_sensor.linear().col(2).z() > -0.95;
+}
+
+// The mean of the points in each square cell of side `cell_m`.
+Points ThinToCells(const Points& pts, double cell_m) {
+  std::map<std::pair<long, long>, std::pair<Eigen::Vector2d, int>> cells;
+  for (const auto& p : pts) {
+    const std::pair<long, long> key{std::lround(std::floor(p.x() / cell_m)),
+                                    std::lround(std::floor(p.y() / cell_m))};
+    auto& c = cells.try_emplace(key, Eigen::Vector2d::Zero(), 0).first->second;
+    c.first += p;
+    ++c.second;
+  }
+  Points out;
+  out.reserve(cells.size());
+  for (const auto& [key, c] : cells) out.push_back(c.first / c.second);
+  return out;
+}
+
 Eigen::Vector2d Mean(const Points& p) {
   Eigen::Vector2d c = Eigen::Vector2d::Zero();
   for (const auto& q : p) c += q;
@@ -98,7 +120,12 @@ std::vector<Eigen::Vector2d> OutlinePoints(const RangeImage& image, const Polygo
     return image.HasReturn(u, v) ? image.WorldPoint(u, v).z()
                                  : std::numeric_limits<double>::quiet_NaN();
   };
-  auto on_top = [&](double z) { return std::abs(z - top_height_m) <= o.height_band_m; };
+  // From the side, the foot of what stands on the top (overhanging it) also
+  // drops to the floor beyond it: only the sides count there.
+  const bool top_edges = !FromTheSide(image);
+  auto on_top = [&](double z) {
+    return top_edges && std::abs(z - top_height_m) <= o.height_band_m;
+  };
   for (int v = 1; v + 1 < h; ++v) {
     for (int u = 1; u + 1 < w; ++u) {
       if (!image.HasReturn(u, v)) continue;
@@ -132,27 +159,72 @@ Result<OutlineMotion> TrackOutline(
     const std::vector<Polygon2>& neighbours,
     const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& marks,
     const std::vector<model::Motion2>& starts) {
+  return TrackOutline({OutlineView{&before, &after}}, footprint, base_height_m, top_height_m, round,
+                      o, neighbours, marks, starts);
+}
+
+Result<OutlineMotion> TrackOutline(
+    const std::vector<OutlineView>& views, const Polygon2& footprint, double base_height_m,
+    double top_height_m, bool round, const OutlineOptions& o,
+    const std::vector<Polygon2>& neighbours,
+    const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& marks,
+    const std::vector<model::Motion2>& starts) {
   using R = Result<OutlineMotion>;
-  const Points src = OutlinePoints(before, footprint, 0.004, base_height_m, top_height_m, o);
-  // After the push, what stands on a neighbour's footprint is the
-  // neighbour's (its sides stand in this body's height band too).
-  Points dst;
-  for (const auto& p :
-       OutlinePoints(after, footprint, o.search_radius_m, base_height_m, top_height_m, o)) {
-    bool theirs = false;
-    for (const auto& n : neighbours)
-      theirs = theirs || DistanceToPolygon(n, p) <= o.neighbour_margin_m;
-    if (!theirs) dst.push_back(p);
+  Points src, dst;
+  int side_points = 0;
+  std::vector<Eigen::Vector2d> view_shifts;  // each view's shift of its outline's mean
+  for (const OutlineView& view : views) {
+    if (!view.before || !view.after) continue;
+    const bool from_side = FromTheSide(*view.before);
+    // What stands on a neighbour's footprint is the neighbour's (its sides
+    // stand in this body's height band too): after the push, anywhere the
+    // body may have gone; before it, beyond the corners a flush neighbour's
+    // sides continue (random-3 under occluded marks, seen from the side).
+    auto own = [&](const Points& pts, bool from_side_view) {
+      Points out;
+      for (const auto& p : pts) {
+        bool theirs = false;
+        for (const auto& n : neighbours)
+          theirs = theirs || DistanceToPolygon(n, p) <= o.neighbour_margin_m;
+        if (!theirs || !from_side_view) out.push_back(p);
+      }
+      return out;
+    };
+    Points before = own(
+        OutlinePoints(*view.before, footprint, 0.004, base_height_m, top_height_m, o), from_side);
+    Points after = own(
+        OutlinePoints(*view.after, footprint, o.search_radius_m, base_height_m, top_height_m, o),
+        true);
+    if (from_side) {
+      // A view from the side sees each vertical side as many rows of pixels
+      // that fall on the same line in x, y: one point per cell of it.
+      before = ThinToCells(before, o.side_cell_m);
+      after = ThinToCells(after, o.side_cell_m);
+      // A view from the side that lost most of the sides it saw (what rides
+      // on the body moved over them, or the body turned them away) would
+      // fit them to what else it sees: it is left out (random-30 at 3x: a
+      // pinned box kept 37 of 201 side points after its child slid over
+      // them, and the fit turned it 93 degrees).
+      if (after.size() < o.side_kept_share * before.size()) continue;
+      side_points += static_cast<int>(before.size());
+    }
+    if (!before.empty() && !after.empty()) view_shifts.push_back(Mean(after) - Mean(before));
+    src.insert(src.end(), before.begin(), before.end());
+    dst.insert(dst.end(), after.begin(), after.end());
   }
   if (static_cast<int>(src.size()) < o.min_points || static_cast<int>(dst.size()) < o.min_points)
     return R::Fail("its outline showed " + std::to_string(std::min(src.size(), dst.size())) +
                    " range pixels (needs " + std::to_string(o.min_points) + ")");
   const double cutoff = 0.003;
-  // Starting points: no motion, and the shift of the outlines' means; for a
-  // body that can turn, each at angles 15 degrees apart over a half turn.
+  // Starting points: no motion, and the shift of the outlines' means (and,
+  // from several views, of each view's: the sides one view sees fit a slide
+  // along them as well, and they may outnumber the other's points that tell
+  // it, random-3 under occluded marks); for a body that can turn, each at
+  // angles 15 degrees apart over a half turn.
   std::vector<IcpResult> fits;
-  const Eigen::Vector2d shift = Mean(dst) - Mean(src);
-  for (const Eigen::Vector2d& t0 : {Eigen::Vector2d::Zero().eval(), shift}) {
+  std::vector<Eigen::Vector2d> shifts{Eigen::Vector2d::Zero(), Mean(dst) - Mean(src)};
+  if (view_shifts.size() > 1) shifts.insert(shifts.end(), view_shifts.begin(), view_shifts.end());
+  for (const Eigen::Vector2d& t0 : shifts) {
     for (int k = round ? 0 : -6; k <= (round ? 0 : 6); ++k) {
       model::Motion2 start;
       start.theta = k * M_PI / 12;
@@ -204,6 +276,7 @@ Result<OutlineMotion> TrackOutline(
   out.motion.theta = motion::WrapAngle(out.motion.theta);
   out.rms_m = chosen->rms;
   out.points = static_cast<int>(src.size());
+  out.side_points = side_points;
   // Pixel quantisation along a straight edge is correlated: about one pixel
   // in eight is an independent look.
   out.sigma_m =

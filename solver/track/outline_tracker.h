@@ -1,10 +1,10 @@
 #pragma once
 // The rigid 2-D motion of a body whose marks cannot be seen (a carrier whose
-// top is covered by what it carries), from two range images of the same view
-// taken before and after a push: its outline (the sides the sensor sees, and
-// where its top drops to something lower) is fitted from one image to the
-// other (trimmed ICP, several starting angles). It is coarser than the marks (the range sensor's
-// pixels are millimetres wide), so it comes with its own uncertainty.
+// top is covered by what it carries), from range images of one or more views,
+// each taken before and after a push: its outline (the sides the sensor sees,
+// and where its top drops to something lower) is fitted from the images
+// before to those after (trimmed ICP, several starts). It is coarser than the marks (the range
+// sensor's pixels are millimetres wide), so it comes with its own uncertainty.
 
 #include <optional>
 #include <utility>
@@ -30,6 +30,12 @@ struct OutlineOptions {
   /// A fit that puts each of the body's marks within this of where it was
   /// seen agrees with them (TrackOutline's `marks`).
   double mark_agree_m = 0.003;
+  /// A view from the side keeps one outline point per square cell this wide
+  /// (its rows of pixels down a vertical side fall on one line in x, y).
+  double side_cell_m = 0.001;
+  /// A view from the side whose image after the push shows fewer outline
+  /// points than this share of those before is left out.
+  double side_kept_share = 0.5;
 };
 
 struct OutlineMotion {
@@ -38,6 +44,7 @@ struct OutlineMotion {
   int points = 0;           ///< outline pixels of the body before the push
   double sigma_m = 0;       ///< standard deviation of a point moved by `motion`
   bool angle_known = true;  ///< false for a round outline: its turn cannot be seen
+  int side_points = 0;      ///< of `points`, those from views from the side
   /// How far `motion` puts the farthest of the marks given from where it was
   /// seen (nullopt: none given).
   std::optional<double> mark_miss_m;
@@ -48,7 +55,8 @@ struct OutlineMotion {
 /// away from both), and its top's edges: returns within the band of
 /// `top_height_m` with a 4-neighbour lower by more than the band (a drop, not
 /// an occlusion by something higher), one point per such neighbour, halfway
-/// to it. World x, y.
+/// to it; from a view from the side (its axis more than about 18 degrees off
+/// the vertical) only the sides. World x, y.
 std::vector<Eigen::Vector2d> OutlinePoints(const RangeImage& image, const Polygon2& region,
                                            double margin_m, double base_height_m,
                                            double top_height_m, const OutlineOptions& options = {});
@@ -72,6 +80,22 @@ std::vector<Eigen::Vector2d> OutlinePoints(const RangeImage& image, const Polygo
 Result<OutlineMotion> TrackOutline(
     const RangeImage& before, const RangeImage& after, const Polygon2& footprint,
     double base_height_m, double top_height_m, bool round, const OutlineOptions& options = {},
+    const std::vector<Polygon2>& neighbours = {},
+    const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& marks = {},
+    const std::vector<model::Motion2>& starts = {});
+
+/// One view's two range images, before and after the push, from the same pose.
+struct OutlineView {
+  const RangeImage* before = nullptr;
+  const RangeImage* after = nullptr;
+};
+
+/// The same, from several views at once: their outline points are pooled
+/// (a view from the side sees the vertical sides of a carrier whose top its
+/// child covers, which the top view sees only as a thin ring).
+Result<OutlineMotion> TrackOutline(
+    const std::vector<OutlineView>& views, const Polygon2& footprint, double base_height_m,
+    double top_height_m, bool round, const OutlineOptions& options = {},
     const std::vector<Polygon2>& neighbours = {},
     const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& marks = {},
     const std::vector<model::Motion2>& starts = {});

@@ -23,9 +23,9 @@ struct Explored {
   testing::ExploreScore score;
 };
 
-Explored Explore(const scene::Scene& s) {
+Explored Explore(const scene::Scene& s, const jobs::ExploreJobOptions& options = {}) {
   devices::EmulatedRig rig(s);
-  auto r = jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name);
+  auto r = jobs::RunExplore({rig.range_sensor(), rig.camera(), rig.manipulator()}, s.name, options);
   EXPECT_TRUE(r.ok()) << r.error;
   if (!r.ok()) return {};
   Explored e{std::move(*r.value), {}};
@@ -406,7 +406,7 @@ TEST(ExploreTest, ABoxWhoseTwoMarksGaveNoMotionIsFollowedByItsOutline) {
   const scene::Scene s = TestData("random-50-free-box-two-marks-3x-noise-half-hidden.json");
   const Explored e = Explore(s);
   ExpectRightAndNoneConfidentlyWrong(e, {"obj1"});
-  EXPECT_TRUE(SomePushSays(e, "followed by its outline in the top range images"));
+  EXPECT_TRUE(SomePushSays(e, "followed by its outline in the range images"));
 }
 
 TEST(ExploreTest, ABoundedBoxThatSlidAlongItsBoundOffTheFingersLineIsBounded) {
@@ -464,6 +464,25 @@ TEST(ExploreTest, ACarrierWhoseMarksWereLostIsFollowedByItsOutlineOnTheRetry) {
   // outline too.
   const scene::Scene s = TestData("random-72-carrier-marks-hidden-under-its-child.json");
   ExpectArcRight(Explore(s), "obj2");
+}
+
+TEST(ExploreTest, ACarrierItsChildCoversIsFollowedByItsSidesSeenFromTheSide) {
+  // random-236: a cup pinned on a rail carrier whose top it covers, but for
+  // a rim too thin to fit from the top view (11 of 27 pixels within 3 mm):
+  // the carrier's motion went unseen and the cup stayed unknown. Seen from
+  // the side too, the carrier's sides give its motion, and the cup is an axis.
+  const scene::Scene s = TestData("random-236-pinned-cup-covering-its-rail-carrier.json");
+  const Explored e = Explore(s);
+  ExpectArcRight(e, "obj1");
+  EXPECT_TRUE(SomePushSays(e, "fitted from the top and from the side"));
+  jobs::ExploreJobOptions top_only;
+  top_only.side_view_outline = false;
+  const Explored from_top = Explore(s, top_only);
+  for (const auto& a : from_top.score.arcs) {
+    if (a.truth_id == "obj1") {
+      EXPECT_EQ(a.found, ConstraintType::kUnknown);
+    }
+  }
 }
 
 TEST(ExploreTest, MarksOfANeighbourThatTheScanGaveToATallerBoxGoBackToIt) {
@@ -684,8 +703,10 @@ TEST(ExploreTest, ACarrierThatSlidUnderItsChildIsNotTakenAsStill) {
 
 TEST(ExploreTest, WithEveryMarkHiddenOutlinesStandInAndNoArcIsWrong) {
   // The camera sees no mark: what the pushes did comes from the outlines in
-  // the top range images, coarser than marks. Each arc is then right, or
-  // unknown with the reason; the model is not complete.
+  // the range images, coarser than marks. Each arc is then right, or
+  // unknown with the reason; the model is not complete. (Once the saucer was
+  // seen from the side, the cup, round, whose outline shows no turn, did not
+  // move and was fixed at 0.50: an axis it could not tell from fixed.)
   scene::Scene s = scene::DefaultScene();
   s.devices.faults.occluded_marks = 1.0;
   const Explored e = Explore(s);

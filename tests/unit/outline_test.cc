@@ -11,6 +11,7 @@
 #include "devices/range_sensor/range_sensor.h"
 #include "solver/learn/model_update.h"
 #include "solver/motion/rigid_fit.h"
+#include "solver/observe/viewpoints.h"
 
 namespace hv::track {
 namespace {
@@ -78,6 +79,19 @@ Polygon2 DiscFootprint(const scene::Pose2& at, double radius) {
   for (int k = 0; k < 16; ++k)
     fp.push_back({at.x + radius * std::cos(k * M_PI / 8), at.y + radius * std::sin(k * M_PI / 8)});
   return fp;
+}
+
+// A block under a larger disk that overhangs it on every side.
+scene::Scene CoveredBox(const scene::Pose2& p, std::int64_t seed) {
+  scene::Scene s = OneBox(0.045, 0.04, 0.045, p, seed);
+  scene::SceneObject top;
+  top.id = "disk";
+  top.on = "box";
+  top.shape = scene::Shape::Cylinder(0.03, 0.06);
+  top.pose = {p.x, p.y, 0.0};
+  top.mass = 0.1;
+  s.objects.push_back(top);
+  return s;
 }
 
 TEST(OutlineTest, ARandomlyMovedBoxIsFoundWhereItWent) {
@@ -190,19 +204,8 @@ TEST(OutlineTest, ACarrierWhoseTopIsHiddenGetsNoWrongMotion) {
   // top view (35 side pixels, and after the push a different part of them).
   // The fit must then fail, saying why, rather than give a wrong motion:
   // with the point threshold lowered to let it through, it is 6 mm off.
-  auto covered = [](const scene::Pose2& p, std::int64_t seed) {
-    scene::Scene s = OneBox(0.045, 0.04, 0.045, p, seed);
-    scene::SceneObject top;
-    top.id = "disk";
-    top.on = "box";
-    top.shape = scene::Shape::Cylinder(0.03, 0.06);
-    top.pose = {p.x, p.y, 0.0};
-    top.mass = 0.1;
-    s.objects.push_back(top);
-    return s;
-  };
   const scene::Pose2 from{-0.15, -0.15, -1.2}, to{-0.13, -0.16, -0.9};
-  const scene::Scene a = covered(from, 4), b = covered(to, 5);
+  const scene::Scene a = CoveredBox(from, 4), b = CoveredBox(to, 5);
   const Polygon2 fp = BoxFootprint(a.objects[0]);
   auto m = TrackOutline(TopImage(a), TopImage(b), fp, 0.0, 0.045, false);
   if (m.ok()) {
@@ -210,6 +213,62 @@ TEST(OutlineTest, ACarrierWhoseTopIsHiddenGetsNoWrongMotion) {
   } else {
     EXPECT_NE(m.error.find("did not fit"), std::string::npos) << m.error;
   }
+}
+
+TEST(OutlineTest, ACarrierHiddenFromAboveIsFoundFromTheSide) {
+  // The block of the test above, under a disk that overhangs it on every
+  // side, moved at random: from the top view its outline fails, but a view
+  // from the side (SideViewOf) sees two of its sides whole, and both views'
+  // outlines fitted at once find it.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  double worst = 0;
+  int top_alone_failed = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const scene::Pose2 from{0.15 * u(rng), 0.15 * u(rng), M_PI * u(rng)};
+    const scene::Pose2 to{from.x + 0.03 * u(rng), from.y + 0.03 * u(rng), from.yaw + 0.5 * u(rng)};
+    const scene::Scene a = CoveredBox(from, trial + 1), b = CoveredBox(to, trial + 50);
+    const Polygon2 fp = BoxFootprint(a.objects[0]);
+    const Polygon2 disk = DiscFootprint({from.x, from.y, 0}, 0.03);
+    const auto view = observe::SideViewOf({fp, 0.0, 0.045}, {{disk, 0.045, 0.105}});
+    ASSERT_TRUE(view.has_value());
+    auto capture = [&](const scene::Scene& s) {
+      const world::Snapshot w = world::SnapshotAtRest(s);
+      devices::EmulatedRangeSensor sensor([&] { return w; }, s.devices.range_sensor, s.Seed());
+      auto r = sensor.Capture(*view);
+      EXPECT_TRUE(r.ok()) << r.error;
+      return r.ok() ? *r.value : RangeImage{};
+    };
+    const RangeImage top_a = TopImage(a), top_b = TopImage(b);
+    const RangeImage side_a = capture(a), side_b = capture(b);
+    top_alone_failed += !TrackOutline(top_a, top_b, fp, 0.0, 0.045, false).ok();
+    auto m = TrackOutline({{&top_a, &top_b}, {&side_a, &side_b}}, fp, 0.0, 0.045, false);
+    ASSERT_TRUE(m.ok()) << "trial " << trial << ": " << m.error;
+    const double e = CornerError(fp, m.value->motion, from, to);
+    worst = std::max(worst, e);
+    EXPECT_LT(e, kPointToleranceM) << "trial " << trial;
+  }
+  EXPECT_GE(top_alone_failed, 6);
+  std::printf("covered_carrier_side_view_corner_error_mm_max=%.3f top_view_alone_failed=%d/12\n",
+              worst * 1e3, top_alone_failed);
+}
+
+TEST(OutlineTest, TheSideViewLooksPastATallNeighbourAndStaysWithinReach) {
+  // A box with a taller box flush against its +x side: of its four corners,
+  // the view comes from one on the -x side, and sees the box's centre.
+  const Polygon2 box{{-0.02, -0.02}, {0.02, -0.02}, {0.02, 0.02}, {-0.02, 0.02}};
+  const Polygon2 wall{{0.021, -0.06}, {0.06, -0.06}, {0.06, 0.06}, {0.021, 0.06}};
+  const auto view = observe::SideViewOf({box, 0.0, 0.03}, {{wall, 0.0, 0.12}});
+  ASSERT_TRUE(view.has_value());
+  const Eigen::Vector3d eye = view->translation();
+  EXPECT_LT(eye.x(), 0.0);
+  EXPECT_GT(eye.z(), 0.1);
+  const Eigen::Vector3d axis = view->linear().col(2);  // the optical axis
+  const Eigen::Vector3d to_centre = (Eigen::Vector3d(0, 0, 0.015) - eye).normalized();
+  EXPECT_GT(axis.dot(to_centre), 0.9999);
+  // Beyond the arm's reach, no view.
+  const Polygon2 far{{1.6, 0}, {1.64, 0}, {1.64, 0.04}, {1.6, 0.04}};
+  EXPECT_FALSE(observe::SideViewOf({far, 0.0, 0.03}, {}).has_value());
 }
 
 TEST(OutlineTest, ARoundBodyGivesItsShiftButNoTurnAndNothingThereIsAnError) {
