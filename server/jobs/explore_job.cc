@@ -1058,12 +1058,8 @@ struct Exploration::Impl {
               std::abs(other.bbox_min.z() - n->bbox_min.z()) >= kSameBaseM)
             continue;
           others.push_back(other.footprint);
-          if (const auto it = seen.find(other.id); it != seen.end() && it->second.motion) {
-            Polygon2 moved;
-            for (const auto& q : other.footprint)
-              moved.push_back(motion::Apply(*it->second.motion, q));
-            others.push_back(moved);
-          }
+          if (const auto it = seen.find(other.id); it != seen.end() && it->second.motion)
+            others.push_back(learn::MovePolygon(other.footprint, *it->second.motion));
         }
         // Its one mark, too few for a motion of its own, tells the outline's
         // fits apart (random-115: a pinned box under a tall cylinder turned

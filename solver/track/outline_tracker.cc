@@ -173,28 +173,27 @@ Result<OutlineMotion> TrackOutline(
   Points src, dst;
   int side_points = 0;
   std::vector<Eigen::Vector2d> view_shifts;  // each view's shift of its outline's mean
+  // What stands on a neighbour's footprint is the neighbour's (its sides
+  // stand in this body's height band too): after the push, anywhere the body
+  // may have gone; before it, seen from the side, beyond the corners a flush
+  // neighbour's sides continue (random-3 under occluded marks).
+  auto own = [&](const Points& pts) {
+    Points out;
+    for (const auto& p : pts) {
+      bool theirs = false;
+      for (const auto& n : neighbours)
+        theirs = theirs || DistanceToPolygon(n, p) <= o.neighbour_margin_m;
+      if (!theirs) out.push_back(p);
+    }
+    return out;
+  };
   for (const OutlineView& view : views) {
     if (!view.before || !view.after) continue;
     const bool from_side = FromTheSide(*view.before);
-    // What stands on a neighbour's footprint is the neighbour's (its sides
-    // stand in this body's height band too): after the push, anywhere the
-    // body may have gone; before it, beyond the corners a flush neighbour's
-    // sides continue (random-3 under occluded marks, seen from the side).
-    auto own = [&](const Points& pts, bool from_side_view) {
-      Points out;
-      for (const auto& p : pts) {
-        bool theirs = false;
-        for (const auto& n : neighbours)
-          theirs = theirs || DistanceToPolygon(n, p) <= o.neighbour_margin_m;
-        if (!theirs || !from_side_view) out.push_back(p);
-      }
-      return out;
-    };
-    Points before = own(
-        OutlinePoints(*view.before, footprint, 0.004, base_height_m, top_height_m, o), from_side);
+    Points before = OutlinePoints(*view.before, footprint, 0.004, base_height_m, top_height_m, o);
+    if (from_side) before = own(before);
     Points after = own(
-        OutlinePoints(*view.after, footprint, o.search_radius_m, base_height_m, top_height_m, o),
-        true);
+        OutlinePoints(*view.after, footprint, o.search_radius_m, base_height_m, top_height_m, o));
     if (from_side) {
       // A view from the side sees each vertical side as many rows of pixels
       // that fall on the same line in x, y: one point per cell of it.
