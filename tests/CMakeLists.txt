@@ -54,6 +54,15 @@ add_executable(hveval eval/hveval.cc)
 target_link_libraries(hveval PRIVATE hv_jobs hv_test_support)
 target_compile_definitions(hveval PRIVATE HV_SHARED_DIR="${HV_SHARED_DIR}")
 hv_project_target(hveval)
+# Its usage at once, and a bad value named, before any evaluation runs.
+add_test(NAME hveval_help COMMAND hveval explore --random 50 --help)
+set_tests_properties(hveval_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: hveval scan" TIMEOUT 10)
+add_test(NAME hveval_bad_value COMMAND hveval explore --noise three)
+set_tests_properties(hveval_bad_value PROPERTIES
+                     PASS_REGULAR_EXPRESSION "--noise \"three\": must be a number > 0" TIMEOUT 10)
+add_test(NAME hveval_missing_value COMMAND hveval explore --first-seed)
+set_tests_properties(hveval_missing_value PROPERTIES
+                     PASS_REGULAR_EXPRESSION "--first-seed needs a value" TIMEOUT 10)
 hv_test(hvd_once_test SOURCES hvd_once_test.cc LIBS hv_model hv_test_support)
 hv_test(daemon_test SOURCES daemon_test.cc LIBS hv_dds hv_test_support)
 add_dependencies(hvd_once_test hvd)

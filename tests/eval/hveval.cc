@@ -14,6 +14,7 @@
 //   "paper" (formula (1) + 5 mm) side by side.
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -292,34 +293,61 @@ int main(int argc, char** argv) {
                 hv::scene::SceneToJsonText(hv::testing::RandomScene(std::atoi(argv[2]))).c_str());
     return 0;
   }
+  const char* usage =
+      "usage: hveval scan [--random N] [--first-seed S] [--noise K]\n"
+      "       hveval explore [--random N] [--first-seed S] [--noise K]\n"
+      "                      [--estimator ours|paper|both] [--only NAME] [--verbose 1]\n"
+      "                      [--fault slipping-finger|occluded-marks]\n"
+      "       hveval random-scene SEED\n";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {  // before anything runs: the evaluation takes minutes
+      std::printf("%s", usage);
+      return 0;
+    }
+  }
   if (mode != "scan" && mode != "explore") {
-    std::fprintf(stderr,
-                 "usage: hveval scan [--random N] [--first-seed S] [--noise K]\n"
-                 "       hveval explore [--random N] [--first-seed S] [--noise K]\n"
-                 "                      [--estimator ours|paper|both] [--only NAME] [--verbose 1]\n"
-                 "                      [--fault slipping-finger|occluded-marks]\n"
-                 "       hveval random-scene SEED\n");
+    std::fprintf(stderr, "%s", usage);
     return 2;
   }
   int random = 50;
   int first_seed = 1;
   double noise = 1.0;
   std::string estimator = "both";
-  for (int i = 2; i + 1 < argc; i += 2) {
+  // A whole number >= `least`, all of it (atoi would take "12x" and "x" as 12 and 0).
+  auto whole = [](const char* text, long least, long* v) {
+    char* end = nullptr;
+    *v = std::strtol(text, &end, 10);
+    return end != text && *end == '\0' && *v >= least && *v < (1L << 30);
+  };
+  for (int i = 2; i < argc; i += 2) {
     const std::string flag = argv[i];
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "hveval: %s needs a value\n%s", flag.c_str(), usage);
+      return 2;
+    }
     if (flag == "--random") {
-      random = std::atoi(argv[i + 1]);
+      long v = 0;
+      if (!whole(argv[i + 1], 0, &v)) {
+        std::fprintf(stderr, "hveval: --random \"%s\": must be a whole number >= 0\n", argv[i + 1]);
+        return 2;
+      }
+      random = static_cast<int>(v);
     } else if (flag == "--first-seed") {
-      char* end = nullptr;
-      const long v = std::strtol(argv[i + 1], &end, 10);
-      first_seed = end && *end == '\0' && v >= 1 && v < (1L << 30) ? static_cast<int>(v) : 0;
+      long v = 0;
+      first_seed = whole(argv[i + 1], 1, &v) ? static_cast<int>(v) : 0;
       if (first_seed < 1) {
         std::fprintf(stderr, "hveval: --first-seed \"%s\": must be a whole number >= 1\n",
                      argv[i + 1]);
         return 2;
       }
     } else if (flag == "--noise") {
-      noise = std::atof(argv[i + 1]);
+      char* end = nullptr;
+      noise = std::strtod(argv[i + 1], &end);
+      if (end == argv[i + 1] || *end != '\0' || !std::isfinite(noise) || !(noise > 0)) {
+        std::fprintf(stderr, "hveval: --noise \"%s\": must be a number > 0\n", argv[i + 1]);
+        return 2;
+      }
     } else if (flag == "--only") {
       g_only = argv[i + 1];
     } else if (flag == "--fault" && mode == "explore") {
@@ -338,7 +366,7 @@ int main(int argc, char** argv) {
         return 2;
       }
     } else {
-      std::fprintf(stderr, "hveval: unknown flag %s\n", flag.c_str());
+      std::fprintf(stderr, "hveval: unknown flag %s\n%s", flag.c_str(), usage);
       return 2;
     }
   }
