@@ -706,18 +706,22 @@ struct Exploration::Impl {
       parent_marks_at_risk = clear < 2 || st.carrier_marks_lost;
     }
     const Eigen::Isometry3d top_view = LookAt({0, 0, o.scan.top_view_height_m}, {0, 0, 0});
+    const bool outline_needed =
+        parent_unmarked || parent_marks_at_risk || target_unmarked || target_marks_spare_none;
+    std::vector<std::string> range_images;  // what was taken, for the push's log
     std::string top_error = "the range sensor could not be moved to the top view";
-    if ((parent_unmarked || parent_marks_at_risk || target_unmarked || target_marks_spare_none) &&
-        d.manipulator.MoveSensorTo(top_view).ok()) {
+    if (outline_needed && d.manipulator.MoveSensorTo(top_view).ok()) {
       auto img = d.range_sensor.Capture(top_view);
       if (img.ok()) {
         top_before = *img.value;
+        range_images.push_back("top before");
       } else {
         top_error = img.error;
       }
     }
     // The body whose outline will stand in for its marks is seen from the
     // side too: the top view sees only the rim of a top its child covers.
+    // The sensor goes back to the top view for the push and the image after it.
     std::string side_body;
     std::optional<Eigen::Isometry3d> side_view;
     std::optional<RangeImage> side_before;
@@ -731,7 +735,10 @@ struct Exploration::Impl {
         side_view = observe::SideViewOf({n->footprint, n->bbox_min.z(), n->top_height}, others);
       }
       if (side_view && d.manipulator.MoveSensorTo(*side_view).ok()) {
-        if (auto img = d.range_sensor.Capture(*side_view); img.ok()) side_before = *img.value;
+        if (auto img = d.range_sensor.Capture(*side_view); img.ok()) {
+          side_before = *img.value;
+          range_images.push_back("side before");
+        }
       }
       if (!d.manipulator.MoveSensorTo(top_view).ok()) side_before.reset();
     }
@@ -1038,10 +1045,26 @@ struct Exploration::Impl {
     std::optional<RangeImage> top_after_image;  // for a look under what moved, below
     if (top_before) {
       auto top_after = d.range_sensor.Capture(top_view);
-      if (top_after.ok()) top_after_image = *top_after.value;
+      if (top_after.ok()) {
+        top_after_image = *top_after.value;
+        range_images.push_back("top after");
+      }
+      // From the side again only for a fit that uses it: where the camera
+      // followed the marks after all, no outline is fitted, and the move and
+      // the image are saved.
       std::optional<RangeImage> side_after;
-      if (side_before && d.manipulator.MoveSensorTo(*side_view).ok())
-        if (auto img = d.range_sensor.Capture(*side_view); img.ok()) side_after = *img.value;
+      bool side_after_tried = false;
+      auto side_after_image = [&]() -> const RangeImage* {
+        if (!side_after_tried && side_before) {
+          side_after_tried = true;
+          if (d.manipulator.MoveSensorTo(*side_view).ok())
+            if (auto img = d.range_sensor.Capture(*side_view); img.ok()) {
+              side_after = *img.value;
+              range_images.push_back("side after");
+            }
+        }
+        return side_after ? &*side_after : nullptr;
+      };
       auto by_outline = [&](const std::string& id, const std::vector<Motion2>& starts = {}) {
         const model::Node* n = m.FindNode(id);
         if (!top_after.ok()) {
@@ -1071,7 +1094,8 @@ struct Exploration::Impl {
                                            it->second.before.size() == 1 && n->markers.size() == 1)
           marks.emplace_back(it->second.before[0], it->second.after[0]);
         std::vector<track::OutlineView> views{{&*top_before, &*top_after.value}};
-        if (id == side_body && side_after) views.push_back({&*side_before, &*side_after});
+        if (id == side_body)
+          if (const RangeImage* side = side_after_image()) views.push_back({&*side_before, side});
         auto t = track::TrackOutline(views, n->footprint, n->bbox_min.z(), n->top_height,
                                      learn::IsRound(n->footprint), kOutline, others, marks, starts);
         if (!t.ok()) {
@@ -1717,6 +1741,7 @@ struct Exploration::Impl {
                                  : Result<RangeImage>::Fail(moved_to.error);
         if (img.ok()) {
           top_after_image = *img.value;
+          range_images.push_back("top after");
         } else {
           left_behind_note = "no top range image to look under it (" + img.error + ")";
         }
@@ -1900,6 +1925,7 @@ struct Exploration::Impl {
     }
     if (!left_behind_note.empty()) outcome << left_behind_note << "; ";
     log.outcome = outcome.str();
+    log.range_images = std::move(range_images);
     for (const auto& b : bodies) {
       auto it = seen.find(b.id);
       log.fitted.push_back(it != seen.end() ? it->second.motion : std::nullopt);

@@ -71,6 +71,9 @@ struct PushLog {
   std::vector<Eigen::Vector2d> centroids;             ///< of `bodies` before the push, world
   std::vector<std::optional<model::Motion2>> fitted;  ///< of `bodies` over the push, world
   std::string outcome;                                ///< what the push showed, one line
+  /// The range images taken for it, in order: "side before", "top before",
+  /// "top after", "side after" (none where its marks were enough).
+  std::vector<std::string> range_images;
 };
 
 /// Where the wall time went (for the benchmark).

@@ -2,7 +2,9 @@
 // truth: the paper's experiments (6.1 two blocks or one, 6.2 cup and saucer)
 // and every reference scene, and faults that must leave arcs unknown rather
 // than confidently wrong.
+#include <algorithm>
 #include <filesystem>
+#include <functional>
 
 #include <gtest/gtest.h>
 
@@ -483,6 +485,86 @@ TEST(ExploreTest, ACarrierItsChildCoversIsFollowedByItsSidesSeenFromTheSide) {
       EXPECT_EQ(a.found, ConstraintType::kUnknown);
     }
   }
+}
+
+// The rig's range sensor and manipulator as they are, counting the range
+// images taken once a push has been made.
+class CountingRangeSensor final : public devices::RangeSensor {
+ public:
+  CountingRangeSensor(devices::RangeSensor* inner, const bool* pushed)
+      : inner_(inner), pushed_(pushed) {}
+  PinholeIntrinsics intrinsics() const override { return inner_->intrinsics(); }
+  devices::DeviceResult<RangeImage> Capture(const Eigen::Isometry3d& world_T_sensor) override {
+    if (*pushed_) ++after_first_push;
+    return inner_->Capture(world_T_sensor);
+  }
+  int after_first_push = 0;
+
+ private:
+  devices::RangeSensor* inner_;
+  const bool* pushed_;
+};
+
+class NotingManipulator final : public devices::Manipulator {
+ public:
+  explicit NotingManipulator(devices::Manipulator* inner) : inner_(inner) {}
+  devices::DeviceResult<Eigen::Isometry3d> MoveSensorTo(const Eigen::Isometry3d& pose) override {
+    return inner_->MoveSensorTo(pose);
+  }
+  devices::DeviceResult<devices::PushRecord> Push(
+      const devices::PushRequest& request, double frame_interval_s,
+      const std::function<void(double t_s)>& during) override {
+    pushed = true;
+    return inner_->Push(request, frame_interval_s, during);
+  }
+  bool pushed = false;
+
+ private:
+  devices::Manipulator* inner_;
+};
+
+TEST(ExploreTest, TheSideIsSeenAgainAfterAPushOnlyForAnOutlineFit) {
+  // random-236 (the cup pinned on its covered rail carrier) and the desk
+  // (the saucer's marks lie beside its cup, at risk under it): a push whose
+  // carrier may have to be followed by its outline is seen from the side and
+  // from the top before it. After it, the side again only where an outline is
+  // fitted; where the camera followed the marks after all, the move and the
+  // image are saved.
+  int side_before_unused = 0, side_after = 0;
+  for (const scene::Scene& s :
+       {TestData("random-236-pinned-cup-covering-its-rail-carrier.json"), Reference("desk")}) {
+    SCOPED_TRACE(s.name);
+    devices::EmulatedRig rig(s);
+    NotingManipulator manipulator(&rig.manipulator());
+    CountingRangeSensor sensor(&rig.range_sensor(), &manipulator.pushed);
+    auto r = jobs::RunExplore({sensor, rig.camera(), manipulator}, s.name, {});
+    ASSERT_TRUE(r.ok()) << r.error;
+    ASSERT_FALSE(r.value->pushes.empty());
+    // Every image the logs name was taken, and no other: those after the
+    // first push began, and the first push's after it.
+    int logged = 0;
+    for (const auto& p : r.value->pushes) {
+      const auto& taken = p.range_images;
+      const auto has = [&](const char* v) {
+        return std::find(taken.begin(), taken.end(), v) != taken.end();
+      };
+      logged += static_cast<int>(taken.size());
+      if (has("side after")) {
+        ++side_after;
+        EXPECT_TRUE(has("side before")) << p.outcome;
+        EXPECT_NE(p.outcome.find("outline"), std::string::npos) << p.outcome;
+      } else if (has("side before")) {
+        ++side_before_unused;
+      }
+    }
+    const auto& first = r.value->pushes.front().range_images;
+    logged -= static_cast<int>(std::count_if(first.begin(), first.end(), [](const std::string& v) {
+      return v.find("before") != std::string::npos;
+    }));
+    EXPECT_EQ(sensor.after_first_push, logged);
+  }
+  EXPECT_GE(side_after, 1);          // random-236's carrier, fitted from the side
+  EXPECT_GE(side_before_unused, 1);  // the desk's saucer, followed by its marks
 }
 
 TEST(ExploreTest, MarksOfANeighbourThatTheScanGaveToATallerBoxGoBackToIt) {
