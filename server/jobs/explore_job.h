@@ -71,8 +71,9 @@ struct PushLog {
   std::vector<Eigen::Vector2d> centroids;             ///< of `bodies` before the push, world
   std::vector<std::optional<model::Motion2>> fitted;  ///< of `bodies` over the push, world
   std::string outcome;                                ///< what the push showed, one line
-  /// The range images taken for it, in order: "side before", "top before",
-  /// "top after", "side after" (none where its marks were enough).
+  /// The range images taken for it, in order: "top before", "side before",
+  /// "top after", "side after" (none where its marks were enough; the side
+  /// after it only for an outline fit that used it).
   std::vector<std::string> range_images;
 };
 

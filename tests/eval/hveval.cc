@@ -335,12 +335,12 @@ int main(int argc, char** argv) {
       random = static_cast<int>(v);
     } else if (flag == "--first-seed") {
       long v = 0;
-      first_seed = whole(argv[i + 1], 1, &v) ? static_cast<int>(v) : 0;
-      if (first_seed < 1) {
+      if (!whole(argv[i + 1], 1, &v)) {
         std::fprintf(stderr, "hveval: --first-seed \"%s\": must be a whole number >= 1\n",
                      argv[i + 1]);
         return 2;
       }
+      first_seed = static_cast<int>(v);
     } else if (flag == "--noise") {
       char* end = nullptr;
       noise = std::strtod(argv[i + 1], &end);
