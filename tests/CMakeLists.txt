@@ -63,6 +63,10 @@ set_tests_properties(hveval_bad_value PROPERTIES
 add_test(NAME hveval_missing_value COMMAND hveval explore --first-seed)
 set_tests_properties(hveval_missing_value PROPERTIES
                      PASS_REGULAR_EXPRESSION "--first-seed needs a value" TIMEOUT 10)
+add_test(NAME hveval_bad_seed COMMAND hveval random-scene 12x)
+set_tests_properties(hveval_bad_seed PROPERTIES
+                     PASS_REGULAR_EXPRESSION "random-scene \"12x\": the seed must be a whole number"
+                     TIMEOUT 10)
 hv_test(hvd_once_test SOURCES hvd_once_test.cc LIBS hv_model hv_test_support)
 hv_test(daemon_test SOURCES daemon_test.cc LIBS hv_dds hv_test_support)
 add_dependencies(hvd_once_test hvd)

@@ -286,11 +286,24 @@ int Explore(int first_seed, int random, double noise, const std::string& estimat
   return 0;
 }
 
+// A whole number >= `least`, all of it (atoi would take "12x" and "x" as 12 and 0).
+static bool WholeNumber(const char* text, long least, long* v) {
+  char* end = nullptr;
+  *v = std::strtol(text, &end, 10);
+  return end != text && *end == '\0' && *v >= least && *v < (1L << 30);
+}
+
 int main(int argc, char** argv) {
   const std::string mode = argc >= 2 ? argv[1] : "";
   if (mode == "random-scene" && argc == 3) {  // the generated scene, to run it elsewhere
-    std::printf("%s",
-                hv::scene::SceneToJsonText(hv::testing::RandomScene(std::atoi(argv[2]))).c_str());
+    long seed = 0;
+    if (!WholeNumber(argv[2], 1, &seed)) {
+      std::fprintf(stderr, "hveval: random-scene \"%s\": the seed must be a whole number >= 1\n",
+                   argv[2]);
+      return 2;
+    }
+    std::printf(
+        "%s", hv::scene::SceneToJsonText(hv::testing::RandomScene(static_cast<int>(seed))).c_str());
     return 0;
   }
   const char* usage =
@@ -314,12 +327,6 @@ int main(int argc, char** argv) {
   int first_seed = 1;
   double noise = 1.0;
   std::string estimator = "both";
-  // A whole number >= `least`, all of it (atoi would take "12x" and "x" as 12 and 0).
-  auto whole = [](const char* text, long least, long* v) {
-    char* end = nullptr;
-    *v = std::strtol(text, &end, 10);
-    return end != text && *end == '\0' && *v >= least && *v < (1L << 30);
-  };
   for (int i = 2; i < argc; i += 2) {
     const std::string flag = argv[i];
     if (i + 1 >= argc) {
@@ -328,14 +335,14 @@ int main(int argc, char** argv) {
     }
     if (flag == "--random") {
       long v = 0;
-      if (!whole(argv[i + 1], 0, &v)) {
+      if (!WholeNumber(argv[i + 1], 0, &v)) {
         std::fprintf(stderr, "hveval: --random \"%s\": must be a whole number >= 0\n", argv[i + 1]);
         return 2;
       }
       random = static_cast<int>(v);
     } else if (flag == "--first-seed") {
       long v = 0;
-      if (!whole(argv[i + 1], 1, &v)) {
+      if (!WholeNumber(argv[i + 1], 1, &v)) {
         std::fprintf(stderr, "hveval: --first-seed \"%s\": must be a whole number >= 1\n",
                      argv[i + 1]);
         return 2;
