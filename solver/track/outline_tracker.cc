@@ -261,8 +261,10 @@ Result<OutlineMotion> TrackOutline(
   };
   if (!marks.empty() && mark_miss(*chosen) > o.mark_agree_m) {
     const IcpResult* agrees = nullptr;
+    const double least_inliers =
+        std::max<double>(o.min_points, o.mark_fit_inlier_share * chosen->inliers);
     for (const auto& f : fits)
-      if (f.inliers >= o.min_points && f.rms <= o.max_rms_m && mark_miss(f) <= o.mark_agree_m &&
+      if (f.inliers >= least_inliers && f.rms <= o.max_rms_m && mark_miss(f) <= o.mark_agree_m &&
           (!agrees || f.score < agrees->score))
         agrees = &f;
     if (agrees) chosen = agrees;

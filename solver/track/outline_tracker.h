@@ -30,6 +30,12 @@ struct OutlineOptions {
   /// A fit that puts each of the body's marks within this of where it was
   /// seen agrees with them (TrackOutline's `marks`).
   double mark_agree_m = 0.003;
+  /// A fit that agrees with the marks is taken over the one chosen only where
+  /// it has at least this share of the chosen fit's points within 3 mm: with one mark,
+  /// any fit that turns about it agrees (random-115 with the side view taken
+  /// first: a fit with 36 of 224 points within 3 mm put a pinned box 57 mm
+  /// from its pin; the fits that marks rightly chose on seeds 601-720 kept 85% and 99%).
+  double mark_fit_inlier_share = 0.5;
   /// A view from the side keeps one outline point per square cell this wide
   /// (its rows of pixels down a vertical side fall on one line in x, y).
   double side_cell_m = 0.001;
@@ -72,7 +78,8 @@ std::vector<Eigen::Vector2d> OutlinePoints(const RangeImage& image, const Polygo
 /// motion of their own: of the fits that explain the outline, one that puts
 /// them where they were seen is taken over one that does not (an outline
 /// half hidden under a child fits a small turn about as well as a quarter
-/// turn); where none does, the fit stands and `mark_miss_m` says by how much
+/// turn), where it explains nearly as much of the outline (`mark_fit_inlier_share`);
+/// where none does, the fit stands and `mark_miss_m` says by how much
 /// it misses them (a lone mark may have been taken for another). `starts`:
 /// motions the body may have made (a carrier may have gone with the child
 /// pushed on it), where the fit starts too, besides none and the outlines'

@@ -173,6 +173,35 @@ TEST(OutlineTest, TheBodysOwnMarkTellsAQuarterTurnFromNoneAndSaysWhenNoFitPutsIt
   EXPECT_FALSE(TrackOutline(before, after, fp, 0.0, 0.03, false).value->mark_miss_m);
 }
 
+TEST(OutlineTest, AMarkDoesNotChooseAFitThatExplainsLittleOfTheOutline) {
+  // With one mark, every fit that turns about it agrees with it, however
+  // little of the outline it explains (random-115 with the side view taken
+  // first: a fit with 36 of its 224 points within 3 mm was taken for the one
+  // mark, and put a pinned box 57 mm from its pin). A long box that stayed
+  // still, fitted from a start slid most of its length along itself, keeps
+  // only the stretch of its long sides that still overlaps.
+  const scene::Pose2 at{0.0, 0.02, 0.0};
+  const scene::Scene a = OneBox(0.10, 0.04, 0.03, at, 1), b = OneBox(0.10, 0.04, 0.03, at, 2);
+  const Polygon2 fp = BoxFootprint(a.objects[0]);
+  const RangeImage before = TopImage(a), after = TopImage(b);
+  model::Motion2 slid;
+  slid.t = Eigen::Vector2d(0.06, 0.0);
+  const Eigen::Vector2d mark(at.x + 0.03, at.y + 0.01);
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> astray;
+  astray.emplace_back(mark, motion::Apply(slid, mark));  // a mark taken for another
+  auto m = TrackOutline(before, after, fp, 0.0, 0.03, false, {}, {}, astray, {slid});
+  ASSERT_TRUE(m.ok()) << m.error;
+  EXPECT_LT(CornerError(fp, m.value->motion, at, at), kPointToleranceM);
+  ASSERT_TRUE(m.value->mark_miss_m);
+  EXPECT_GT(*m.value->mark_miss_m, 0.05);
+  // Where the share asked for is none, that start's fit is taken: it is there.
+  OutlineOptions any;
+  any.mark_fit_inlier_share = 0;
+  auto taken = TrackOutline(before, after, fp, 0.0, 0.03, false, any, {}, astray, {slid});
+  ASSERT_TRUE(taken.ok()) << taken.error;
+  EXPECT_GT(CornerError(fp, taken.value->motion, at, at), 0.05);
+}
+
 TEST(OutlineTest, ATallerNeighbourThatStayedPutIsNotTakenForTheBodysOwnSides) {
   // random-3 under occluded marks: a low box flush against a taller one,
   // pushed 31 mm away and turned 0.36 rad. The taller box's sides stand in
