@@ -348,6 +348,8 @@ constexpr double kFloorUnderShare = 0.7;
 constexpr double kNeighbourAheadCos = 0.5;
 // A child whose corners lie this near its carrier's outline reaches it.
 constexpr double kOnOutlineM = 0.003;
+// A child whose footprint went farther than this from its carrier's is not on it.
+constexpr double kOffCarrierM = 0.005;
 
 // The outline tracker's options: its fits and how near a lone mark must fall
 // to agree with one.
@@ -1819,6 +1821,36 @@ struct Exploration::Impl {
             Fmt("where it was, %d of %d range returns lay below ", under.below, seen_there) +
             carrier_id + "'s top: its lower part was not " + carrier_id +
             "'s; it stands beside it, on " + SupportArc(&m, target)->parent;
+      }
+    }
+    // A child whose footprint, by its marks, now lies wholly beside its
+    // carrier's, and which reached the carrier's outline where the scan saw
+    // it, was flush beside it (random-668: a free box flush beside a low
+    // bounded one, its lower part given to the low one at the scan, went
+    // 50 mm off it at 90% of the finger's speed, and stayed free on it at
+    // 1.00; the low box had moved, so no look under it could tell). Its lower
+    // part is given back, as above. (A child that did not reach the outline
+    // may be on a carrier the scan saw only partly: random-44, a free box on
+    // a rail disc, pushed 34 mm past the disc's footprint as the scan saw it.)
+    if (carrier_node && carrier_node->kind == model::NodeKind::kObject &&
+        target_seen != seen.end() && target_seen->second.motion &&
+        target_seen->second.before.size() >= 2 && !outline_sigma.count(target) &&
+        !outline_sigma.count(carrier_id) && split_pieces.empty() &&
+        SupportArc(&m, target)->parent == carrier_id) {
+      const model::Node* n = m.FindNode(target);
+      const double apart = decompose::ConvexDistance(n->footprint, carrier_node->footprint);
+      // Where it stood on the carrier at the scan, where the carrier is now.
+      const Polygon2 stood =
+          learn::MovePolygon(learn::MovePolygon(n->footprint, motion::Inverse(since_scan[target])),
+                             since_scan[carrier_id]);
+      if (apart > kOffCarrierM && reaches_outline(stood) &&
+          learn::TakeLowerPart(&m, target, stood).ok()) {
+        state[target] = ArcState{};
+        state[target].failure =
+            "its pushes so far were against " + carrier_id + ": to be pushed afresh";
+        left_behind_note = Fmt("it went %.0f mm clear of ", apart * 1e3) + carrier_id +
+                           ", which could not hold it there: its lower part was not " + carrier_id +
+                           "'s; it stands beside it, on " + SupportArc(&m, target)->parent;
       }
     }
 

@@ -431,6 +431,26 @@ TEST(ExploreTest, ABoxWhoseLowerPartTheScanGaveToTheSlabBesideItStandsOnTheFloor
   EXPECT_TRUE(SomePushSays(e, "its lower part was not"));
 }
 
+TEST(ExploreTest, AChildPushedClearOfItsCarrierStandsBesideItOnlyWhereItWasFlushWithIt) {
+  // random-668: a free box flush beside a low bounded box of the same depth.
+  // The scan gave the free box's lower 17 mm to the low box and stood the
+  // rest on it; the low box's pushes moved it, so no look under the free box
+  // could tell, and the free box went 50 mm, clear of its "carrier", and
+  // stayed free on it at 1.00.
+  // random-44: a free box on a rail disc, which the scan saw only where the
+  // box left it in view. Pushed, the box went 34 mm past the disc's
+  // footprint; it did not reach the disc's outline at the scan, so it was
+  // never beside it, and it stays on it.
+  for (const auto& [file, beside] :
+       {std::pair{"random-668-free-box-pushed-clear-of-the-low-box-it-was-given.json", true},
+        std::pair{"random-44-free-box-on-a-rail-disc-pushed-past-its-footprint.json", false}}) {
+    SCOPED_TRACE(file);
+    const Explored e = Explore(TestData(file));
+    ExpectRightAndNoneConfidentlyWrong(e, {"obj0", "obj1"});
+    EXPECT_EQ(SomePushSays(e, "which could not hold it there"), beside);
+  }
+}
+
 TEST(ExploreTest, APinnedChildOfARailIsAnAxisThoughOneOfTheRailsTwoMarksWasOff) {
   // random-76 at 3x noise: a box pinned on a rail cylinder that it overhangs,
   // which the scan stood on the floor until the cylinder's push took it
