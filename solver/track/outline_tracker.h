@@ -78,8 +78,8 @@ std::vector<Eigen::Vector2d> OutlinePoints(const RangeImage& image, const Polygo
 /// motion of their own: of the fits that explain the outline, one that puts
 /// them where they were seen is taken over one that does not (an outline
 /// half hidden under a child fits a small turn about as well as a quarter
-/// turn), where it explains nearly as much of the outline (`mark_fit_inlier_share`);
-/// where none does, the fit stands and `mark_miss_m` says by how much
+/// turn), where it has at least half as many outline points within 3 mm as that one
+/// (`mark_fit_inlier_share`); where none does, the fit stands and `mark_miss_m` says by how much
 /// it misses them (a lone mark may have been taken for another). `starts`:
 /// motions the body may have made (a carrier may have gone with the child
 /// pushed on it), where the fit starts too, besides none and the outlines'
