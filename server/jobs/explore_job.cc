@@ -1800,6 +1800,16 @@ struct Exploration::Impl {
       for (const auto& p : fp) on += DistanceToOutline(carrier_node->footprint, p) <= kOnOutlineM;
       return on >= 2;
     };
+    // The child takes back the lower part the scan gave its carrier where it
+    // stood (`was`), and stands beside the carrier; `why` says what showed it.
+    auto give_lower_part_back = [&](const Polygon2& was, const std::string& why) {
+      if (!learn::TakeLowerPart(&m, target, was).ok()) return;
+      state[target] = ArcState{};
+      state[target].failure =
+          "its pushes so far were against " + carrier_id + ": to be pushed afresh";
+      left_behind_note = why + ": its lower part was not " + carrier_id +
+                         "'s; it stands beside it, on " + SupportArc(&m, target)->parent;
+    };
     if (child_scanned_at && reaches_outline(*child_scanned_at)) {
       Stopwatch look_watch(&timing.look_under_s);
       ++out.looks_under;
@@ -1811,17 +1821,11 @@ struct Exploration::Impl {
                                                   others_than(target, carrier_id), o.left_behind)
                           : learn::UnderChild{};
       const int seen_there = under.below + under.on_top;
-      if (under.below >= o.left_behind.min_returns &&
-          under.below >= kFloorUnderShare * seen_there &&
-          learn::TakeLowerPart(&m, target, *child_scanned_at).ok()) {
-        state[target] = ArcState{};
-        state[target].failure =
-            "its pushes so far were against " + carrier_id + ": to be pushed afresh";
-        left_behind_note =
+      if (under.below >= o.left_behind.min_returns && under.below >= kFloorUnderShare * seen_there)
+        give_lower_part_back(
+            *child_scanned_at,
             Fmt("where it was, %d of %d range returns lay below ", under.below, seen_there) +
-            carrier_id + "'s top: its lower part was not " + carrier_id +
-            "'s; it stands beside it, on " + SupportArc(&m, target)->parent;
-      }
+                carrier_id + "'s top");
     }
     // A child whose footprint, by its marks, now lies wholly beside its
     // carrier's, and which reached the carrier's outline where the scan saw
@@ -1839,18 +1843,14 @@ struct Exploration::Impl {
         SupportArc(&m, target)->parent == carrier_id) {
       const model::Node* n = m.FindNode(target);
       const double apart = decompose::ConvexDistance(n->footprint, carrier_node->footprint);
-      // Where it stood on the carrier at the scan, where the carrier is now.
-      const Polygon2 stood =
-          learn::MovePolygon(learn::MovePolygon(n->footprint, motion::Inverse(since_scan[target])),
-                             since_scan[carrier_id]);
-      if (apart > kOffCarrierM && reaches_outline(stood) &&
-          learn::TakeLowerPart(&m, target, stood).ok()) {
-        state[target] = ArcState{};
-        state[target].failure =
-            "its pushes so far were against " + carrier_id + ": to be pushed afresh";
-        left_behind_note = Fmt("it went %.0f mm clear of ", apart * 1e3) + carrier_id +
-                           ", which could not hold it there: its lower part was not " + carrier_id +
-                           "'s; it stands beside it, on " + SupportArc(&m, target)->parent;
+      if (apart > kOffCarrierM) {
+        // Where it stood on the carrier at the scan, where the carrier is now.
+        const Polygon2 stood = learn::MovePolygon(
+            learn::MovePolygon(n->footprint, motion::Inverse(since_scan[target])),
+            since_scan[carrier_id]);
+        if (reaches_outline(stood))
+          give_lower_part_back(stood, Fmt("it went %.0f mm clear of ", apart * 1e3) + carrier_id +
+                                          ", which could not hold it there");
       }
     }
 
