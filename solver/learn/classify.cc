@@ -332,6 +332,19 @@ bool WentAsideOnly(const PushObservation& p, const ClassifyOptions& o) {
   return WentAside(p, o) && !p.blocked && !(p.end_speed_ratio < o.stall_ratio);
 }
 
+// Two pushes closer than this (cosine) in direction go the same way.
+constexpr double kSameWayCos = 0.7;
+
+// A push through the centroid that passed or ended more than
+// `off_centre_arm_ratio` friction radii beside it, or whose end was not seen:
+// it had a moment, and a free body turns and slows as one held does.
+bool StoppedBesideCentroid(const PushObservation& p, const ChildShape& shape,
+                           const ClassifyOptions& o) {
+  if (p.blocked || !p.through_centroid || !(shape.friction_radius_m > 0)) return false;
+  return !p.end_arm_m ||
+         std::max(p.moment_arm_m, *p.end_arm_m) > o.off_centre_arm_ratio * shape.friction_radius_m;
+}
+
 // Caps a bound whose every stop is one a free body could also have made at
 // the weakest kind among them, and says why:
 //  - a push through the centroid that passed or ended beside it, or whose
@@ -346,11 +359,7 @@ bool WentAsideOnly(const PushObservation& p, const ClassifyOptions& o) {
 void CapStopsAFreeBodyCouldMake(const std::vector<const PushObservation*>& stops,
                                 const ChildShape& shape, const ClassifyOptions& o,
                                 model::Constraint* k) {
-  auto off_centre = [&](const PushObservation* p) {
-    if (p->blocked || !p->through_centroid || !(shape.friction_radius_m > 0)) return false;
-    return !p->end_arm_m || std::max(p->moment_arm_m, *p->end_arm_m) >
-                                o.off_centre_arm_ratio * shape.friction_radius_m;
-  };
+  auto off_centre = [&](const PushObservation* p) { return StoppedBesideCentroid(*p, shape, o); };
   auto off_line = [&](const PushObservation* p) {
     return !p->blocked && p->through_centroid && p->end_heading_rad &&
            *p->end_heading_rad > o.off_line_heading_rad &&
@@ -646,6 +655,8 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         return (at[i + 1] - at[i]).dot(p->direction) / p->finger_travel_m;
       };
       std::vector<const PushObservation*> stops;
+      std::vector<const PushObservation*> went_on;        // through the centroid, not stopped
+      std::vector<const PushObservation*> slowed_beside;  // see below
       const PushObservation* doubt = nullptr;
       const PushObservation* turned_away = nullptr;  // slowed, but as a free body turns
       // How far from where the scan saw it the pushes took it: a bounded body
@@ -726,6 +737,15 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         }
         const bool would_stop = p->blocked || (p->through_centroid && ratio < o.doubtful_ratio) ||
                                 stalled || took_carrier || pressed || slid_along_bound;
+        // Stopped by its slowdown alone, in a push that ended beside its
+        // centroid: as a free body turning under the finger slows too. (Not
+        // on a carrier whose turn was guessed: its stop relative to it is a
+        // guess, and pushed again the child drags it; random-1229, a rail
+        // child so pushed again, was stood beside its round carrier and
+        // called free at 1.00.)
+        if (would_stop && !p->blocked && !stalled && !took_carrier && !pressed &&
+            !slid_along_bound && !p->carrier_turn_assumed && StoppedBesideCentroid(*p, shape, o))
+          slowed_beside.push_back(p);
         // A stop farther along either axis from where the scan saw it than
         // any bound reaches (bounds are boxes on the axes) was something
         // else's: an unseen neighbour, a corner it jammed in. Only where
@@ -740,15 +760,34 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         } else if (would_stop) {
           stops.push_back(p);
           if (along_doubt) doubt = nullptr;
+        } else if (p->through_centroid && !p->blocked) {
+          went_on.push_back(p);
+          if (along_doubt) doubt = nullptr;  // it went on freely along the line where it had slowed
         } else if (!p->through_centroid && p->end_speed_ratio < o.doubtful_ratio) {
           if (TurnedAwayFreely(*p, shape, o))
             turned_away = p;
           else
             doubt = p;
-        } else if (p->through_centroid && along_doubt) {
-          doubt = nullptr;  // it went on freely along the line where it had slowed
         }
       }
+      // A stop in a push that ended beside the centroid (it turned under the
+      // finger) is one a free body makes too: where a later push through the
+      // centroid the same way went on, nothing held it there (see the check
+      // asked for below, under kBounded).
+      auto slowed_only_beside = [&](const PushObservation* s) {
+        return std::find(slowed_beside.begin(), slowed_beside.end(), s) != slowed_beside.end();
+      };
+      auto index_of = [&](const PushObservation* p) {
+        return std::find(u.begin(), u.end(), p) - u.begin();
+      };
+      const auto dismissed = std::remove_if(stops.begin(), stops.end(), [&](const auto* s) {
+        return slowed_only_beside(s) &&
+               std::any_of(went_on.begin(), went_on.end(), [&](const PushObservation* p) {
+                 return index_of(p) > index_of(s) && p->direction.dot(s->direction) > kSameWayCos;
+               });
+      });
+      const bool stop_dismissed = dismissed != stops.end();
+      stops.erase(dismissed, stops.end());
       const bool stopped = !stops.empty();
       if (!stopped && doubt) {
         // Back through the centroid, the other way: a bound stops it there
@@ -792,6 +831,10 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
           AddReason(&k, buf);
           return v;
         }
+        if (stop_dismissed)
+          AddReason(&k,
+                    "it slowed as it turned under the finger in a push through its centroid, "
+                    "but pushed that way again it went on: no bound held it");
         // Say why it is no surer (a bound beyond the slide is not excluded).
         constexpr double kWorthSaying = 0.01;
         if (bounded > kWorthSaying) {
@@ -920,6 +963,20 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         v.settled = false;
         v.next = NextPush::kBoundedSide;
         v.next_direction = -stops.back()->direction;
+        return v;
+      }
+      // Every stop one that a free body turning under the finger makes too:
+      // through the centroid the same way again, a bound holds it where it
+      // is and a free body slides on (see `stop_dismissed`). Over seeds 1-720
+      // and 1081-1200 at 1x and 3x, 11 of the 29 bounded verdicts resting on
+      // such stops alone were wrong (8 free bodies, 3 rails).
+      if (u.size() < 3 && std::all_of(stops.begin(), stops.end(), slowed_only_beside)) {
+        v.settled = false;
+        v.next = NextPush::kBoundedSide;
+        v.next_direction = stops.back()->direction;
+        *k.reason +=
+            "; checking with a push through its centroid the same way: a bound holds it there, "
+            "a free body slides on";
         return v;
       }
       break;

@@ -1043,6 +1043,63 @@ TEST(ClassifyTest, AStopOnlyInACheckPushThatPassedBesideTheCentroidIsABoundOnlyL
             std::string::npos);
 }
 
+// A push through the centroid of Box() along `dir`, by `m`, that kept
+// `ratio` of the finger's speed over 5 cm and ended `end_arm_m` beside it.
+PushObservation ThroughCentroid(const model::Motion2& m, const Eigen::Vector2d& dir, double ratio,
+                                double end_arm_m, std::mt19937_64* rng) {
+  PushObservation p = Observe(m, dir, rng);
+  p.through_centroid = true;
+  p.end_speed_ratio = ratio;
+  p.finger_travel_m = 0.05;
+  p.moment_arm_m = 0.0006;
+  p.end_arm_m = end_arm_m;
+  return p;
+}
+
+TEST(ClassifyTest, ASlowdownWhereItTurnedUnderTheFingerIsPushedAgainTheSameWay) {
+  // random-493 at 3x: a free box slid 15 mm under a push with a moment, was
+  // checked back through its centroid, turned under the finger (the push
+  // ended 22.6 mm beside it) and slowed to 28%: bounded at 0.85, and wrong.
+  std::mt19937_64 rng(41);
+  ChildShape shape = Box();
+  shape.friction_radius_m = 0.0134;
+  PushObservation slide = Observe(AboutPoint(0.1, {0.1, 0.05}, {0.012, 0}), {1, 0}, &rng);
+  slide.end_speed_ratio = 0.5;
+  slide.finger_travel_m = 0.04;
+  slide.moment_arm_m = 0.02;
+  const PushObservation back =
+      ThroughCentroid(AboutPoint(0.05, {0.1, 0.05}, {-0.008, 0}), {-1, 0}, 0.2, 0.0226, &rng);
+  const auto slowed = ClassifyByModelSelection({slide, back}, shape, Options());
+  EXPECT_EQ(slowed.constraint.type, ConstraintType::kBounded);
+  EXPECT_FALSE(slowed.settled);
+  EXPECT_EQ(slowed.next, NextPush::kBoundedSide);
+  EXPECT_LT(slowed.next_direction.x(), -0.99);  // the same way as the slowdown
+  EXPECT_NE(slowed.constraint.reason->find("the same way"), std::string::npos);
+  // The same way again, straight through it: it went on, so nothing held it.
+  const PushObservation went_on =
+      ThroughCentroid(AboutPoint(0.0, {0.1, 0.05}, {-0.04, 0}), {-1, 0}, 0.9, 0.002, &rng);
+  const auto free = ClassifyByModelSelection({slide, back, went_on}, shape, Options());
+  EXPECT_EQ(free.constraint.type, ConstraintType::kFree);
+  EXPECT_TRUE(free.settled);
+  EXPECT_NE(free.constraint.reason.value_or("").find("went on"), std::string::npos)
+      << free.constraint.reason.value_or("");
+  // Held at the force limit instead: a bound, as sure as the fit.
+  PushObservation held =
+      ThroughCentroid(AboutPoint(0.0, {0.1, 0.05}, {-0.0002, 0}), {-1, 0}, 0.0, 0.001, &rng);
+  held.blocked = true;
+  const auto bound = ClassifyByModelSelection({slide, back, held}, shape, Options());
+  EXPECT_EQ(bound.constraint.type, ConstraintType::kBounded);
+  EXPECT_TRUE(bound.settled);
+  EXPECT_GT(bound.constraint.confidence, 0.99);
+  // A slowdown in a push that ended on its line is a stop as it was: no
+  // third push.
+  PushObservation straight = back;
+  straight.end_arm_m = 0.001;
+  const auto stopped = ClassifyByModelSelection({slide, straight}, shape, Options());
+  EXPECT_EQ(stopped.constraint.type, ConstraintType::kBounded);
+  EXPECT_TRUE(stopped.settled);
+}
+
 TEST(ClassifyTest, AStopRelativeToACarrierThatMovedWithItIsABoundOnlyLikely) {
   // random-90 obj7: a free child pushed through its centroid dragged its free
   // carrier along by friction and kept up with only a fifth of the finger
