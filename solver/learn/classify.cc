@@ -740,9 +740,9 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         // Stopped by its slowdown alone, in a push that ended beside its
         // centroid: as a free body turning under the finger slows too. (Not
         // on a carrier whose turn was guessed: its stop relative to it is a
-        // guess, and pushed again the child drags it; random-1229, a rail
-        // child so pushed again, was stood beside its round carrier and
-        // called free at 1.00.)
+        // guess too; random-1229, a rail child so pushed again, met its
+        // rail's end at 13 N, was taken to have gone clear of its round
+        // carrier, stood beside it and was called free at 1.00.)
         if (would_stop && !p->blocked && !stalled && !took_carrier && !pressed &&
             !slid_along_bound && !p->carrier_turn_assumed && StoppedBesideCentroid(*p, shape, o))
           slowed_beside.push_back(p);
