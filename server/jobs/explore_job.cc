@@ -1868,6 +1868,7 @@ struct Exploration::Impl {
       shape.top_seen = n->markers.size() >= 2;
       shape.may_be_two = MayBeTwo(n);
       shape.friction_radius_m = MeanDistanceFromCentroid(n->footprint);
+      shape.on_carrier = a->parent != model::kFloorId;
       learn::ClassifyOptions co = o.classify;
       co.sigma_m = sigma_res;
       const learn::Verdict waiting = as.verdict;

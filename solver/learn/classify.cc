@@ -812,8 +812,9 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         const double slid = farthest;
         // Bayes over the two: P(slid this far | bounded) is the share of
         // stops beyond it, P(... | free) is 1.
-        const double beyond = o.bounded_prior * std::max(0.0, 1.0 - slid / o.bound_range_m);
-        const double bounded = beyond / (beyond + 1.0 - o.bounded_prior);
+        const double prior = shape.on_carrier ? o.bounded_prior_on_carrier : o.bounded_prior;
+        const double beyond = prior * std::max(0.0, 1.0 - slid / o.bound_range_m);
+        const double bounded = beyond / (beyond + 1.0 - prior);
         k.confidence *= 1.0 - bounded;
         // A slide this short leaves a bound likely: checked back through the
         // centroid (as a doubt is, above), once.
@@ -1070,6 +1071,8 @@ bool ClassifyOptions::IsValid(std::string* why) const {
   if (min_marks < 2) return bad("min_marks must be >= 2");
   if (!(rail_direction_sigma_rad > 0)) return bad("rail_direction_sigma_rad must be > 0");
   if (!(bounded_prior >= 0 && bounded_prior < 1)) return bad("bounded_prior must be in [0, 1)");
+  if (!(bounded_prior_on_carrier >= 0 && bounded_prior_on_carrier < 1))
+    return bad("bounded_prior_on_carrier must be in [0, 1)");
   if (!(bound_range_m > 0)) return bad("bound_range_m must be > 0");
   if (!(beyond_bounds_confidence >= 0 && beyond_bounds_confidence <= 1))
     return bad("beyond_bounds_confidence must be in [0, 1]");

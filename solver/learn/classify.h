@@ -132,6 +132,9 @@ struct ChildShape {
   /// Its largest friction moment over its largest friction force under
   /// uniform pressure (MeanDistanceFromCentroid of its footprint); 0: unknown.
   double friction_radius_m = 0.0;
+  /// It stands on another object, not on the floor: bounds are commoner
+  /// there (ClassifyOptions::bounded_prior_on_carrier).
+  bool on_carrier = false;
 };
 
 struct ClassifyOptions {
@@ -197,6 +200,14 @@ struct ClassifyOptions {
   /// the normalisation, free verdicts called 0.90 to 0.95 were wrong 6 times
   /// in 41 there: bounded objects that slid 15 mm inside their limits.)
   double bounded_prior = 0.3;
+  /// The same share among children standing on another object: 145 bounded
+  /// of 301 free or bounded over seeds 1-240 and 361-720 (on the floor 264 of
+  /// 897, where the flush neighbours the generator adds are all free). With
+  /// the floor's prior, 6 of the 9 children called free at 0.77 to 0.80 after
+  /// a short slide whose check had no room were bounded. (Over those seeds at
+  /// 1x and 3x it changed no arc: it makes such verdicts less sure, and checks
+  /// a child's single slide of 18.5 to 22 mm.)
+  double bounded_prior_on_carrier = 0.48;
   double doubtful_ratio = 0.3;  ///< a slower end: a stop (through the centroid), or a doubt
   /// A push with a moment whose end was slower than this met a bound. A free
   /// object pushed quasi-statically at an arm a from its centroid turns about

@@ -105,6 +105,33 @@ TEST(ClassifyTest, AFreeSlideLeavesBoundsBeyondItAsLikelyAsTheirShare) {
       << *left.constraint.reason;
 }
 
+// A child on a carrier is bounded more often than a floor object (the
+// measured priors): the same 20 mm slide that leaves a floor object free at
+// about 0.92 leaves a child bounded at about 16%, and it is checked.
+TEST(ClassifyTest, AChildsSlideLeavesABoundLikelierThanAFloorObjectsSlide) {
+  std::mt19937_64 rng(5);
+  const ClassifyOptions o = Options();
+  const Eigen::Vector2d c(0.1, 0.05);
+  const PushObservation slide = Observe(AboutPoint(0.12, c, {0.02, 0.0}), {1, 0}, &rng);
+  auto p_bounded = [&](double prior) {
+    const double beyond = prior * (1.0 - 0.02 / o.bound_range_m);
+    return beyond / (beyond + 1.0 - prior);
+  };
+  const auto on_floor = ClassifyByModelSelection({slide}, Box(c), o);
+  EXPECT_EQ(on_floor.constraint.type, ConstraintType::kFree);
+  EXPECT_TRUE(on_floor.settled);
+  EXPECT_NEAR(on_floor.constraint.confidence, 1.0 - p_bounded(o.bounded_prior), 0.01);
+  ChildShape child = Box(c);
+  child.on_carrier = true;
+  const auto on_carrier = ClassifyByModelSelection({slide}, child, o);
+  EXPECT_EQ(on_carrier.constraint.type, ConstraintType::kFree);
+  EXPECT_FALSE(on_carrier.settled);
+  EXPECT_EQ(on_carrier.next, NextPush::kBoundedSide);
+  EXPECT_NEAR(on_carrier.constraint.confidence, 1.0 - p_bounded(o.bounded_prior_on_carrier), 0.01);
+  EXPECT_GT(p_bounded(o.bounded_prior_on_carrier), o.check_slide_bounded);
+  EXPECT_LT(p_bounded(o.bounded_prior), o.check_slide_bounded);
+}
+
 // A slide so short that a bound stays likely (P(bounded) above
 // check_slide_bounded) is checked once by a push back through the centroid:
 // a stop there is a bound with both sides tried, a long slide is free.
@@ -1206,6 +1233,8 @@ TEST(ClassifyTest, AProbabilityOptionOutsideZeroToOneIsRefusedByName) {
   const std::pair<double ClassifyOptions::*, const char*> probabilities[] = {
       {&ClassifyOptions::outline_confidence, "outline_confidence"},
       {&ClassifyOptions::check_slide_bounded, "check_slide_bounded"},
+      {&ClassifyOptions::bounded_prior, "bounded_prior"},
+      {&ClassifyOptions::bounded_prior_on_carrier, "bounded_prior_on_carrier"},
       {&ClassifyOptions::held_both_ways_confidence, "held_both_ways_confidence"},
       {&ClassifyOptions::still_once_confidence, "still_once_confidence"},
       {&ClassifyOptions::took_carrier_share, "took_carrier_share"},
