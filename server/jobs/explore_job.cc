@@ -311,6 +311,9 @@ double CarriedSigma(const Eigen::Matrix3d& c, const motion::Points2& points) {
 // far to tell a bound's stop from a graze, even where the bound's reach left
 // is less.
 constexpr double kMinCheckAheadM = 0.005;
+// A check whose room covers less than this share of where a bound along it
+// may lie is not made.
+constexpr double kCheckCoverShare = 0.5;
 // A carrier's mark nearer than this to its child's footprint may be covered
 // by the child when it moves (or by the finger that pushes it).
 constexpr double kMarksClearOfChildM = 0.010;
@@ -668,15 +671,26 @@ struct Exploration::Impl {
       }
     }
     // A check that its neighbours keep shorter than the range of a bound
-    // would likely miss one. Across it a bound is as near: the way with the
-    // most room checks it (the desk's brick, boxed in by its twin, has
-    // 12.5 mm back; random-229's bounded child, on a small carrier, too).
-    // Where none has the range, the check is not worth a push.
+    // may miss one. Across it a bound is as near: the way with the most room
+    // checks it (the desk's brick, boxed in by its twin, has 12.5 mm back;
+    // random-229's bounded child, on a small carrier, too). Where none covers
+    // half of where a bound along it may lie, the check is not worth a push.
+    // (Asked to cover the whole range, children on small carriers that slid
+    // 7 to 11 mm went unchecked with 12.5 mm of room, where a bound on the
+    // side they slid to lay within 16 mm: 6 of 9 were bounded, seeds 1-240
+    // and 361-720 at 1x and 3x.)
+    const bool short_check =
+        st.verdict.stands_unchecked && !manual && plan.value->travel_m < o.classify.bound_range_m;
+    if (short_check) plan_turned({M_PI / 2, -M_PI / 2}, true);
     auto check_too_short = [&] {
-      return st.verdict.stands_unchecked && !manual &&
-             plan.value->travel_m < o.classify.bound_range_m;
+      if (!short_check || plan.value->travel_m >= o.classify.bound_range_m) return false;
+      const Eigen::Vector2d way = Rotate(-parent_since.theta, plan.value->direction);
+      const double reach =
+          st.verdict.check_offset
+              ? learn::BoundReach(*st.verdict.check_offset, way, o.classify.bound_range_m)
+              : o.classify.bound_range_m;
+      return plan.value->travel_m < kCheckCoverShare * reach;
     };
-    if (check_too_short()) plan_turned({M_PI / 2, -M_PI / 2}, true);
     if (check_too_short()) {
       st.given_up = true;
       st.failure = Fmt("its neighbours leave room for only %.1f mm", plan.value->travel_m * 1e3);

@@ -635,6 +635,25 @@ TEST(ExploreTest, ABoundedChildWithNoRoomBackIsCheckedAcross) {
   EXPECT_TRUE(SomePushSays(e, "took the carrier"));
 }
 
+TEST(ExploreTest, ACheckWithRoomForHalfOfABoundsReachIsMade) {
+  // random-180: a bounded box on a small carrier. Pushed with a moment, it
+  // slid 9.1 mm without a stop. The check had 12.5 mm of room, less than a
+  // bound's range (25 mm), and was not made: free at 0.79. The same way
+  // again a bound on that side lies within 16 mm, and 12.5 mm covers more
+  // than half of it: the check is made, and meets the bound.
+  const Explored e = Explore(TestData("random-180-bounded-child-with-12-mm-of-room.json"));
+  ExpectArcRight(e, "obj5");
+  EXPECT_TRUE(SomePushSays(e, "checked the same way again"));
+  // random-240 at 3x noise: a bounded child that slid 9.6 mm, with 12.5 mm
+  // of room the same way and 19.8 mm across. The way with more room is still
+  // taken first: 12.5 mm the same way slid freely (free at 0.81), across it
+  // met the bound.
+  scene::Scene noisy = TestData("random-240-bounded-child-checked-across-at-3x.json");
+  noisy.devices.range_sensor.noise_m *= 3;
+  noisy.devices.camera.noise_dn *= 3;
+  ExpectArcRight(Explore(noisy), "obj3");
+}
+
 TEST(ExploreTest, ACheckWithLittleRoomBackGoesTheSameWayAgain) {
   // random-445: a bounded box (limits up to 18 mm) on a fixed cylinder.
   // Pushed with a moment, it slowed to a quarter of the finger's speed: a
