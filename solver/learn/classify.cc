@@ -743,8 +743,8 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         // guess too; random-1229, a rail child so pushed again, met its
         // rail's end at 13 N, was taken to have gone clear of its round
         // carrier, stood beside it and was called free at 1.00.)
-        if (would_stop && !p->blocked && !stalled && !took_carrier && !pressed &&
-            !slid_along_bound && !p->carrier_turn_assumed && StoppedBesideCentroid(*p, shape, o))
+        if (would_stop && !stalled && !took_carrier && !pressed && !slid_along_bound &&
+            !p->carrier_turn_assumed && StoppedBesideCentroid(*p, shape, o))
           slowed_beside.push_back(p);
         // A stop farther along either axis from where the scan saw it than
         // any bound reaches (bounds are boxes on the axes) was something
@@ -760,7 +760,7 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
         } else if (would_stop) {
           stops.push_back(p);
           if (along_doubt) doubt = nullptr;
-        } else if (p->through_centroid && !p->blocked) {
+        } else if (p->through_centroid) {  // (a blocked push is a stop)
           went_on.push_back(p);
           if (along_doubt) doubt = nullptr;  // it went on freely along the line where it had slowed
         } else if (!p->through_centroid && p->end_speed_ratio < o.doubtful_ratio) {
