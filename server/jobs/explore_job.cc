@@ -682,19 +682,18 @@ struct Exploration::Impl {
     const bool short_check =
         st.verdict.stands_unchecked && !manual && plan.value->travel_m < o.classify.bound_range_m;
     if (short_check) plan_turned({M_PI / 2, -M_PI / 2}, true);
-    auto check_too_short = [&] {
-      if (!short_check || plan.value->travel_m >= o.classify.bound_range_m) return false;
+    // (The way with the most room may have the range after all.)
+    if (short_check && plan.value->travel_m < o.classify.bound_range_m) {
       const Eigen::Vector2d way = Rotate(-parent_since.theta, plan.value->direction);
       const double reach =
           st.verdict.check_offset
               ? learn::BoundReach(*st.verdict.check_offset, way, o.classify.bound_range_m)
               : o.classify.bound_range_m;
-      return plan.value->travel_m < kCheckCoverShare * reach;
-    };
-    if (check_too_short()) {
-      st.given_up = true;
-      st.failure = Fmt("its neighbours leave room for only %.1f mm", plan.value->travel_m * 1e3);
-      return;
+      if (plan.value->travel_m < kCheckCoverShare * reach) {
+        st.given_up = true;
+        st.failure = Fmt("its neighbours leave room for only %.1f mm", plan.value->travel_m * 1e3);
+        return;
+      }
     }
     ++st.pushes;
     ++total_pushes;
