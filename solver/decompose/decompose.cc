@@ -101,17 +101,52 @@ bool Overhangs(const std::vector<int>& cells, const SliceMask& near_body) {
   return over_nothing > kOverhangShare * static_cast<double>(cells.size());
 }
 
+// Whether the mask holds a square `side` cells on a side (odd): a cell of it
+// with the whole square around it in the mask too.
+bool HoldsSquare(const SliceMask& m, int side) {
+  SliceMask outside = m;
+  for (auto& x : outside.in) x = !x;
+  const SliceMask near_outside = Dilate(outside, side / 2);
+  return std::find(near_outside.in.begin(), near_outside.in.end(), 0) != near_outside.in.end();
+}
+
+// How many separate pieces of the mask hold a square `side` cells on a side
+// (odd): the squares' centres, 8-connected.
+int PiecesHoldingSquare(const SliceMask& m, int side) {
+  SliceMask outside = m;
+  for (auto& x : outside.in) x = !x;
+  const SliceMask near_outside = Dilate(outside, side / 2);
+  std::vector<std::uint8_t> seen(m.in.size(), 0);
+  int pieces = 0;
+  for (std::size_t c0 = 0; c0 < m.in.size(); ++c0) {
+    if (near_outside.in[c0] || seen[c0]) continue;
+    ++pieces;
+    std::vector<int> todo{static_cast<int>(c0)};
+    seen[c0] = 1;
+    while (!todo.empty()) {
+      const int c = todo.back(), ci = c % m.nx, cj = c / m.nx;
+      todo.pop_back();
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const int i = ci + di, j = cj + dj, n = j * m.nx + i;
+          if (i < 0 || j < 0 || i >= m.nx || j >= m.ny || seen[n] || near_outside.in[n]) continue;
+          seen[n] = 1;
+          todo.push_back(n);
+        }
+    }
+  }
+  return pieces;
+}
+
 // Whether taking the columns of `taken` (a cross-section grown by the band
 // of the carving's wider lower slices) from object `ob` would leave of its
 // slice k only a rim: no square kRimVoxels on a side of it beside them.
 bool LeavesOnlyARim(const std::vector<int>& owner, int ob, int k, const SliceMask& taken) {
   const std::size_t slice = taken.in.size();
-  SliceMask not_left{taken.nx, taken.ny, std::vector<std::uint8_t>(slice, 1)};
+  SliceMask left{taken.nx, taken.ny, std::vector<std::uint8_t>(slice, 0)};
   for (std::size_t c = 0; c < slice; ++c)
-    if (owner[k * slice + c] == ob && !taken.in[c]) not_left.in[c] = 0;
-  // A cell of the rest with the whole square around it in the rest too.
-  const SliceMask thin = Dilate(not_left, kRimVoxels / 2);
-  return std::find(thin.in.begin(), thin.in.end(), 0) == thin.in.end();
+    if (owner[k * slice + c] == ob && !taken.in[c]) left.in[c] = 1;
+  return !HoldsSquare(left, kRimVoxels);
 }
 
 // Slice k's body cells, and those within kFlushBandVoxels of them.
@@ -553,12 +588,23 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
             while (objects[chain.back()].parent >= 0 &&
                    k - objects[chain.back()].k_split < o.min_height_voxels) {
               const int carrier = objects[chain.back()].parent;
-              const int k_under = objects[chain.back()].k_base - 1;
+              // The carrier's outline a few slices below its top, which is
+              // ragged and shrunk: against that top slice a child inside the
+              // outline looked flush (random-76 at 3x noise: a box on a wider
+              // cylinder, 0.51 of its boundary there, 0.31 two slices down).
+              const int k_under = std::max(objects[carrier].k_base,
+                                           objects[chain.back()].k_base - kOutlineDepthSlices);
               SliceMask under{nx, ny, std::vector<std::uint8_t>(slice, 0)};
-              for (std::size_t c = 0; c < slice && k_under >= 0; ++c)
+              for (std::size_t c = 0; c < slice; ++c)
                 under.in[c] = owner[k_under * slice + c] == carrier;
-              // A slice further down, which the carving leaves a voxel wider.
-              if (k_under < 0 || flush_with(under, kFlushBandVoxels + 1) < o.flush_fraction) break;
+              // The carving leaves lower slices a voxel wider: a wider band.
+              if (flush_with(under, kFlushBandVoxels + 1) < o.flush_fraction) break;
+              // Beside the carrier, it leaves the carrier whole; in the middle
+              // of it, with the carrier going on on two sides, it stands on it
+              // (random-424: a cylinder on a box as wide as it, flush with
+              // both long sides).
+              for (std::size_t c = 0; c < slice; ++c) under.in[c] = under.in[c] && !c_band.in[c];
+              if (PiecesHoldingSquare(under, kRimVoxels) >= 2) break;
               chain.push_back(carrier);
             }
             const int from = chain.back();
@@ -618,7 +664,13 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
   // from, when one of those is a real object too.
   const std::vector<Extent> unmerged =
       MeasureObjects(owner, static_cast<int>(objects.size()), nx, ny, nz);
-  auto real = [&](int ob) { return !IsFragment(unmerged[ob], objects[ob].k_split, o); };
+  // A taller neighbour whose cross-section where it split holds no square
+  // kRimVoxels on a side is a rim, not an object: the ragged top edge of what
+  // it split from, left beside a child's foot (random-59, 76, 117 at 3x noise:
+  // 6 to 37 cells, against 450 or more for the neighbours those scenes hold).
+  std::vector<std::uint8_t> rim(objects.size(), 0);
+  for (const Split& sp : splits) rim[sp.neighbour] = !HoldsSquare(sp.column, kRimVoxels);
+  auto real = [&](int ob) { return !rim[ob] && !IsFragment(unmerged[ob], objects[ob].k_split, o); };
   std::vector<int> split_from(objects.size(), -1);
   for (const Split& sp : splits) split_from[sp.neighbour] = sp.from;
   for (const Split& sp : splits) {
@@ -662,7 +714,7 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
       }
     }
   }
-  auto fragment = [&](int ob) { return IsFragment(extent[ob], objects[ob].k_split, o); };
+  auto fragment = [&](int ob) { return rim[ob] || IsFragment(extent[ob], objects[ob].k_split, o); };
   // A fragment under an object that overhangs its carrier and begins above
   // the fragment's top (nearly all its cells under that object's columns) is
   // the unseen space under the overhang (see DropUnderside): dropped.

@@ -41,13 +41,14 @@ std::optional<hv::testing::ScanScore> ScoreDataScene(const std::string& file) {
 }
 
 // Every object found once, on its true carrier, with the true adjacency and
-// free arcs, and centred within 3 mm.
-void ExpectEveryObjectFoundAndPlaced(const hv::testing::ScanScore& score, const std::string& name) {
+// free arcs, and centred within `max_centroid_m` (3 mm unless told).
+void ExpectEveryObjectFoundAndPlaced(const hv::testing::ScanScore& score, const std::string& name,
+                                     double max_centroid_m = 0.003) {
   EXPECT_EQ(score.found_objects, score.expected_objects) << name;
   EXPECT_EQ(score.matched, score.expected_objects) << name;
   EXPECT_EQ(score.parents_right, score.expected_objects) << name;
   EXPECT_TRUE(score.adjacency_right && score.free_arcs_right) << name;
-  EXPECT_LT(score.max_centroid_error_m, 0.003) << name;
+  EXPECT_LT(score.max_centroid_error_m, max_centroid_m) << name;
 }
 
 // A scene kept in tests/data/, scanned and scored: every object found and
@@ -243,13 +244,10 @@ TEST(ScanTest, FlushBoxesALittleDifferentInHeightAreSplitByTheTopView) {
 // centroid error, 4.3 mm, is another pair's: a low box flush with a taller
 // one keeps some of its edge.)
 TEST(ScanTest, AStepOfThreeMillimetresAtThreeTimesTheNoiseSplitsOnlyTheBoxesItParts) {
-  const auto split = ScoreDataScene("random-146-flush-boxes-3-mm-apart-3x-noise.json");
+  const char* flush = "random-146-flush-boxes-3-mm-apart-3x-noise.json";
+  const auto split = ScoreDataScene(flush);
   ASSERT_TRUE(split);
-  EXPECT_EQ(split->found_objects, split->expected_objects);
-  EXPECT_EQ(split->matched, split->expected_objects);
-  EXPECT_EQ(split->parents_right, split->expected_objects);
-  EXPECT_TRUE(split->adjacency_right && split->free_arcs_right);
-  EXPECT_LT(split->max_centroid_error_m, 0.005);
+  ExpectEveryObjectFoundAndPlaced(*split, flush, 0.005);
   const char* name = "random-109-box-beside-a-taller-flush-one-3x-noise.json";
   ExpectDataSceneFoundAndPlaced(name);
 }
@@ -409,6 +407,41 @@ TEST(ScanTest, AChildsWideFootIsNotAnObjectUnderIt) {
 TEST(ScanTest, AChildIsNotSplitAboveItsRaggedFirstSlice) {
   const char* name = "random-224-box-on-a-cylinder-above-its-ragged-first-slice.json";
   ExpectDataSceneAllRight(name);
+}
+
+// Kept as the generator made them, at 3x noise. Where a child begins on its
+// carrier, the carrier's top edge beside it is ragged, and a piece of that
+// edge a few slices tall, flush with the outline below, was taken for a
+// taller neighbour: it took the carrier's columns under it down to the floor,
+// one object too many (random-59: 18 cells beside a cylinder's child;
+// random-117: 37 cells beside a child that overhangs its carrier). A
+// neighbour's cross-section where it splits is an object's, a square five
+// voxels on a side at least (the generator's thinnest neighbour is 20 mm,
+// 8.5 voxels); these held none.
+TEST(ScanTest, ARaggedRimBesideAChildIsNoTallerNeighbour) {
+  for (const char* name : {"random-59-rim-beside-a-childs-foot-3x-noise.json",
+                           "random-117-rim-beside-an-overhanging-child-3x-noise.json"}) {
+    ExpectDataSceneFoundAndPlaced(name);
+  }
+}
+
+// Kept as the generator made them, at 3x noise. A child whose first slice
+// is a part of its own (it holds the carrier's ragged top) is a taller
+// neighbour beside the carrier when flush with the carrier's outline too.
+// random-76, a box on a wider cylinder: against the cylinder's shrunk top
+// slice 51% of its boundary was flush, 31% two slices down; the outline is
+// taken three slices down. random-424, a cylinder on a box as wide as it:
+// flush with both long sides, but the box goes on beyond it on two sides, so
+// it stands on the box, not beside it. (random-76 also holds a rim, as above:
+// 6 cells of the box's own ragged top. random-424's largest centroid error,
+// 3.5 mm, is its flush pair's: a low box beside a taller one keeps some of
+// its edge, as in random-146.)
+TEST(ScanTest, AChildFlushWithItsCarrierHereAndThereStandsOnIt) {
+  ExpectDataSceneFoundAndPlaced("random-76-box-on-a-wider-cylinder-3x-noise.json");
+  const char* as_wide = "random-424-cylinder-on-a-box-as-wide-as-it-3x-noise.json";
+  const auto on_box = ScoreDataScene(as_wide);
+  ASSERT_TRUE(on_box);
+  ExpectEveryObjectFoundAndPlaced(*on_box, as_wide, 0.004);
 }
 
 TEST(ScanTest, AllInvalidRangeImagesFailWithAReason) {
