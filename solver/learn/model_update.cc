@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 
 #include "solver/core/footprint.h"
 #include "solver/decompose/decompose.h"
@@ -496,7 +497,14 @@ Result<bool> StandOn(model::Model* m, const std::string& child, const std::strin
   arc->contact_height = h;
   arc->contact_polygon = upper->footprint;
   arc->free_space = lower->footprint;  // the carrier's top
-  DropAdjacent(m, child, [&](const std::string& other) { return other == carrier; });
+  // Its neighbours stood on the floor beside it; only what stands on the
+  // carrier too may touch it now (random-1624: a cylinder the scan stood
+  // beside its box kept a floor neighbour of the box, and the model broke the
+  // rule that adjacent objects share a parent).
+  std::set<std::string> on_carrier;
+  for (const auto& a : m->arcs)
+    if (a.kind == model::ArcKind::kSupport && a.parent == carrier) on_carrier.insert(a.child);
+  DropAdjacent(m, child, [&](const std::string& other) { return !on_carrier.count(other); });
   MatchFreeArc(m, carrier);
   return R::Ok(true);
 }

@@ -134,7 +134,8 @@ Result<SplitOutcome> SplitUnder(model::Model* model, const std::string& id, cons
 /// afresh (unknown, no pushes: those were relative to the floor). The carrier
 /// is taken as solid under its footprint, which grows to the hull of both
 /// where it does not reach under the child's centroid. The child may move over the
-/// carrier's top. An adjacency between the two and the carrier's free arc
+/// carrier's top. Its adjacencies with anything not on the carrier (the
+/// carrier itself, its old neighbours on the floor) and the carrier's free arc
 /// (what carries cannot be picked up) go.
 Result<bool> StandOn(model::Model* model, const std::string& child, const std::string& carrier);
 

@@ -1727,6 +1727,18 @@ TEST(ModelUpdateTest, ABoxThatRodeOnALowerOneStandsOnIt) {
   m.arcs.push_back(on_floor);
   m.arcs.push_back(model::Arc::Adjacent("o1", "o2"));
   m.arcs.push_back(model::Arc::Free("o2"));
+  // A third box on the floor, flush against the tall one's far side.
+  model::Node far = tall;
+  far.id = "o3";
+  for (auto& p : far.footprint) p.y() += 0.06;
+  far.bbox_min.y() += 0.06;
+  far.bbox_max.y() += 0.06;
+  far.centroid.y() += 0.06;
+  m.nodes.push_back(far);
+  m.arcs.push_back(model::Arc::Support(model::kFloorId, "o3"));
+  m.arcs.push_back(model::Arc::Adjacent("o2", "o3"));
+  m.arcs.push_back(model::Arc::Free("o3"));
+  EXPECT_NO_THROW(model::ValidateModel(m, "before"));
 
   EXPECT_FALSE(StandOn(&m, "o1", "o2").ok());  // the tall box's top is above the low one's
   EXPECT_FALSE(StandOn(&m, "o2", "o9").ok());
@@ -1761,8 +1773,10 @@ TEST(ModelUpdateTest, ABoxThatRodeOnALowerOneStandsOnIt) {
   EXPECT_NEAR(arc->contact_height.value_or(0), 0.04, 1e-12);
   ASSERT_TRUE(arc->free_space);
   EXPECT_EQ(*arc->free_space, low->footprint);
+  // Neither the low box nor the third one, on the floor, stands beside it now
+  // (random-1624: the model kept such a neighbour and broke its rules).
   for (const auto& a : m.arcs) {
-    EXPECT_FALSE(a.kind == model::ArcKind::kAdjacent) << "the two no longer stand side by side";
+    EXPECT_FALSE(a.kind == model::ArcKind::kAdjacent) << a.a << " and " << a.b;
     EXPECT_FALSE(a.kind == model::ArcKind::kFree && a.child == "o1") << "o1 carries now";
   }
   EXPECT_NO_THROW(model::ValidateModel(m, "stand on"));
