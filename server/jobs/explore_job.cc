@@ -328,6 +328,9 @@ constexpr double kCarrierOutrunsChildM = 0.003;
 constexpr double kMisTrackedM = 0.0005;
 constexpr double kMisTrackedShare = 0.01;
 constexpr double kPatternTolM = 0.001;
+// How far a motion may take a pinned body's pin (its axis centre's error,
+// turned through a half turn, and a margin) and still keep it.
+constexpr double kPinSlipM = 0.01;
 constexpr double kPatternMarginM = 0.01;
 // A mark given back to a neighbour lies on its carved top or this near its
 // outline (the carving's error at an edge).
@@ -1050,6 +1053,33 @@ struct Exploration::Impl {
                                         "by %.0f of them in the frame after the push",
                                         rms * 1e3, static_cast<double>(found->marks)));
       }
+    }
+    // Two marks that swapped places on the way keep their shape, so the test
+    // above cannot see it, and the swap fits a turn of about the same size
+    // the other way about another point. A body the model has on an axis in
+    // the floor turns about its pin: of the two pairings, the one that keeps
+    // the pin where it is stands (random-117 at 3x noise: a pinned box under
+    // a wide cylinder, turned 93 degrees by its child's push, was fitted
+    // turning 87 degrees the other way, its pin 70 mm off; the child was then
+    // taken to have left it).
+    for (auto& [id, s] : seen) {
+      const model::Arc* a = SupportArc(&m, id);
+      if (!s.motion || s.before.size() != 2 || !a || a->parent != model::kFloorId ||
+          a->constraint.type != ConstraintType::kAxis)
+        continue;
+      const Eigen::Vector2d pin = a->constraint.center;
+      const motion::Points2 swapped{s.after[1], s.after[0]};
+      auto f = fit(s.before, swapped);
+      if (!f.ok()) continue;
+      const double slip = (motion::Apply(*s.motion, pin) - pin).norm();
+      const double slip_swapped = (motion::Apply(f.value->motion, pin) - pin).norm();
+      if (slip <= kPinSlipM || slip_swapped > kPinSlipM) continue;
+      mark_notes.push_back(id + Fmt("'s two marks swapped places: as tracked, its pin would have "
+                                    "gone %.0f mm, swapped %.1f mm",
+                                    slip * 1e3, slip_swapped * 1e3));
+      s.after = swapped;
+      s.motion = f.value->motion;
+      s.covariance = f.value->covariance;
     }
     // Bodies without marks, by their outlines in the top range images.
     std::map<std::string, double> outline_sigma;

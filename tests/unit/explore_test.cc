@@ -471,7 +471,12 @@ TEST(ExploreTest, APinnedBoxWhoseScannedCentroidMissedItsPinIsAnAxis) {
   // the box turned 1.6 rad about one point that stayed within 0.6 mm, but the
   // axis model's prior at the centroid lost to a free motion: the box stopped
   // turning, was called bounded, and a push through the centroid was blocked
-  // (bounded at 0.99). The prior now sits at the steady pin.
+  // (bounded at 0.99). The prior now sits at the steady pin. Since the scan
+  // keeps the box whole (a ragged piece of its end beyond the cylinder was an
+  // object of its own), the cylinder's push turns it 93 degrees, and its two
+  // marks, tracked, swapped places: a turn of 87 degrees the other way, its
+  // pin 70 mm off, and the cylinder was taken to have left it. The pairing
+  // that keeps the pin is taken.
   const scene::Scene s = TestData("random-117-pinned-box-under-a-wide-cylinder-3x-noise.json");
   const Explored e = Explore(s);
   ExpectArcRight(e, "obj0");
