@@ -328,10 +328,10 @@ constexpr double kCarrierOutrunsChildM = 0.003;
 constexpr double kMisTrackedM = 0.0005;
 constexpr double kMisTrackedShare = 0.01;
 constexpr double kPatternTolM = 0.001;
+constexpr double kPatternMarginM = 0.01;
 // How far a motion may take a pinned body's pin (its axis centre's error,
 // turned through a half turn, and a margin) and still keep it.
 constexpr double kPinSlipM = 0.01;
-constexpr double kPatternMarginM = 0.01;
 // A mark given back to a neighbour lies on its carved top or this near its
 // outline (the carving's error at an edge).
 constexpr double kMarkOnTopM = 0.003;

@@ -101,41 +101,58 @@ bool Overhangs(const std::vector<int>& cells, const SliceMask& near_body) {
   return over_nothing > kOverhangShare * static_cast<double>(cells.size());
 }
 
-// Whether the mask holds a square `side` cells on a side (odd): a cell of it
-// with the whole square around it in the mask too.
-bool HoldsSquare(const SliceMask& m, int side) {
+// The 8-connected pieces of a mask (a corner cell belongs with its diagonal
+// neighbour), each as its cells, in the order a row-by-row sweep meets them.
+std::vector<std::vector<int>> Components(const SliceMask& m) {
+  std::vector<std::uint8_t> taken(m.in.size(), 0);
+  std::vector<std::vector<int>> pieces;
+  for (int j = 0; j < m.ny; ++j) {
+    for (int i = 0; i < m.nx; ++i) {
+      const int c0 = j * m.nx + i;
+      if (taken[c0] || !m.in[c0]) continue;
+      std::vector<int> cells{c0};
+      taken[c0] = 1;
+      for (std::size_t q = 0; q < cells.size(); ++q) {
+        const int ci = cells[q] % m.nx, cj = cells[q] / m.nx;
+        const int ni[8] = {ci + 1, ci - 1, ci, ci, ci + 1, ci + 1, ci - 1, ci - 1};
+        const int nj[8] = {cj, cj, cj + 1, cj - 1, cj + 1, cj - 1, cj + 1, cj - 1};
+        for (int n = 0; n < 8; ++n) {
+          if (!m.at(ni[n], nj[n])) continue;
+          const int c = nj[n] * m.nx + ni[n];
+          if (!taken[c]) {
+            taken[c] = 1;
+            cells.push_back(c);
+          }
+        }
+      }
+      pieces.push_back(std::move(cells));
+    }
+  }
+  return pieces;
+}
+
+// The cells of the mask with the whole square `side` cells on a side (odd)
+// around them in the mask too.
+SliceMask SquareCentres(const SliceMask& m, int side) {
   SliceMask outside = m;
   for (auto& x : outside.in) x = !x;
-  const SliceMask near_outside = Dilate(outside, side / 2);
-  return std::find(near_outside.in.begin(), near_outside.in.end(), 0) != near_outside.in.end();
+  SliceMask centres = Dilate(outside, side / 2);
+  for (auto& x : centres.in) x = !x;
+  return centres;
+}
+
+// Whether the mask holds a square `side` cells on a side (odd).
+bool HoldsSquare(const SliceMask& m, int side) {
+  // Fewer cells than the square cannot (most split-off pieces are a few cells).
+  if (std::count(m.in.begin(), m.in.end(), 1) < side * side) return false;
+  const SliceMask centres = SquareCentres(m, side);
+  return std::find(centres.in.begin(), centres.in.end(), 1) != centres.in.end();
 }
 
 // How many separate pieces of the mask hold a square `side` cells on a side
 // (odd): the squares' centres, 8-connected.
 int PiecesHoldingSquare(const SliceMask& m, int side) {
-  SliceMask outside = m;
-  for (auto& x : outside.in) x = !x;
-  const SliceMask near_outside = Dilate(outside, side / 2);
-  std::vector<std::uint8_t> seen(m.in.size(), 0);
-  int pieces = 0;
-  for (std::size_t c0 = 0; c0 < m.in.size(); ++c0) {
-    if (near_outside.in[c0] || seen[c0]) continue;
-    ++pieces;
-    std::vector<int> todo{static_cast<int>(c0)};
-    seen[c0] = 1;
-    while (!todo.empty()) {
-      const int c = todo.back(), ci = c % m.nx, cj = c / m.nx;
-      todo.pop_back();
-      for (int dj = -1; dj <= 1; ++dj)
-        for (int di = -1; di <= 1; ++di) {
-          const int i = ci + di, j = cj + dj, n = j * m.nx + i;
-          if (i < 0 || j < 0 || i >= m.nx || j >= m.ny || seen[n] || near_outside.in[n]) continue;
-          seen[n] = 1;
-          todo.push_back(n);
-        }
-    }
-  }
-  return pieces;
+  return static_cast<int>(Components(SquareCentres(m, side)).size());
 }
 
 // Whether taking the columns of `taken` (a cross-section grown by the band
@@ -149,13 +166,18 @@ bool LeavesOnlyARim(const std::vector<int>& owner, int ob, int k, const SliceMas
   return !HoldsSquare(left, kRimVoxels);
 }
 
-// Slice k's body cells, and those within kFlushBandVoxels of them.
-SliceMask NearBody(const carve::Volume& vol, int k) {
+// Slice k's body cells.
+SliceMask BodyOf(const carve::Volume& vol, int k) {
   const int nx = vol.nx(), ny = vol.ny();
   SliceMask body{nx, ny, std::vector<std::uint8_t>(static_cast<std::size_t>(nx) * ny, 0)};
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) body.in[j * nx + i] = carve::IsBody(vol.at(i, j, k));
-  return Dilate(body, kFlushBandVoxels);
+  return body;
+}
+
+// And those within kFlushBandVoxels of them.
+SliceMask NearBody(const carve::Volume& vol, int k) {
+  return Dilate(BodyOf(vol, k), kFlushBandVoxels);
 }
 
 // Body the carving left under an object that overhangs its carrier: no view
@@ -437,34 +459,9 @@ Result<Decomposition> Decompose(const carve::Volume& vol, const Eigen::Vector2d&
     return n > 0 && within >= kContinuationShare * n;
   };
 
-  std::vector<int> comp(slice);
   for (int k = 0; k < nz; ++k) {
-    // Connected cross-sections of this slice (8-connected: a corner cell
-    // belongs with its diagonal neighbour).
-    std::fill(comp.begin(), comp.end(), -1);
-    std::vector<std::vector<int>> components;
-    for (int j = 0; j < ny; ++j) {
-      for (int i = 0; i < nx; ++i) {
-        const int c0 = j * nx + i;
-        if (comp[c0] >= 0 || !carve::IsBody(vol.at(i, j, k))) continue;
-        std::vector<int> cells{c0};
-        comp[c0] = static_cast<int>(components.size());
-        for (std::size_t q = 0; q < cells.size(); ++q) {
-          const int ci = cells[q] % nx, cj = cells[q] / nx;
-          const int ni[8] = {ci + 1, ci - 1, ci, ci, ci + 1, ci + 1, ci - 1, ci - 1};
-          const int nj[8] = {cj, cj, cj + 1, cj - 1, cj + 1, cj - 1, cj + 1, cj - 1};
-          for (int n = 0; n < 8; ++n) {
-            if (ni[n] < 0 || nj[n] < 0 || ni[n] >= nx || nj[n] >= ny) continue;
-            const int c = nj[n] * nx + ni[n];
-            if (comp[c] < 0 && carve::IsBody(vol.at(ni[n], nj[n], k))) {
-              comp[c] = comp[c0];
-              cells.push_back(c);
-            }
-          }
-        }
-        components.push_back(std::move(cells));
-      }
-    }
+    // Connected cross-sections of this slice.
+    const std::vector<std::vector<int>> components = Components(BodyOf(vol, k));
     // What each object occupies in the slice below.
     std::map<int, std::vector<int>> below;
     if (k > 0) {
