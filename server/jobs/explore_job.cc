@@ -1087,123 +1087,150 @@ struct Exploration::Impl {
     std::set<std::string> outline_turn_unknown;
     // A body's one mark, where no fit of its outline put it where it was seen.
     std::map<std::string, std::pair<Eigen::Vector2d, Eigen::Vector2d>> lone_mark_missed;
-    std::optional<RangeImage> top_after_image;  // for a look under what moved, below
-    if (top_before) {
-      auto top_after = d.range_sensor.Capture(top_view);
-      if (top_after.ok()) {
-        top_after_image = *top_after.value;
-        range_images.push_back("top after");
+    // The top range image after the push (also for a look under what moved,
+    // below), taken once where it is needed.
+    std::optional<RangeImage> top_after_image;
+    std::string top_after_error;
+    bool top_after_tried = false;
+    auto take_top_after = [&]() -> const RangeImage* {
+      if (!top_after_tried) {
+        top_after_tried = true;
+        // (The sensor is at the top view already where an image was taken before.)
+        auto top_after =
+            top_before || d.manipulator.MoveSensorTo(top_view).ok()
+                ? d.range_sensor.Capture(top_view)
+                : Result<RangeImage>::Fail("the range sensor could not be moved to the top view");
+        if (top_after.ok()) {
+          top_after_image = *top_after.value;
+          range_images.push_back("top after");
+        } else {
+          top_after_error = top_after.error;
+        }
       }
-      // From the side again only for a fit that uses it: where the camera
-      // followed the marks after all, no outline is fitted, and the move and
-      // the image are saved.
-      std::optional<RangeImage> side_after;
-      bool side_after_tried = false;
-      auto side_after_image = [&]() -> const RangeImage* {
-        if (!side_after_tried && side_before) {
-          side_after_tried = true;
-          if (d.manipulator.MoveSensorTo(*side_view).ok())
-            if (auto img = d.range_sensor.Capture(*side_view); img.ok()) {
-              side_after = *img.value;
-              range_images.push_back("side after");
-            }
-        }
-        return side_after ? &*side_after : nullptr;
-      };
-      auto by_outline = [&](const std::string& id, const std::vector<Motion2>& starts = {}) {
-        const model::Node* n = m.FindNode(id);
-        if (!top_after.ok()) {
-          outline_error[id] = "no top range image after the push (" + top_after.error + ")";
-          return;
-        }
-        // Its neighbours on the same base, whose sides stand in its height
-        // band, where they were and, where the push moved them, where they
-        // went (a view from the side sees the sides of a flush neighbour it
-        // shoved along).
-        std::vector<Polygon2> others;
-        for (const auto& other : m.nodes) {
-          if (other.kind != model::NodeKind::kObject || other.id == id ||
-              std::abs(other.bbox_min.z() - n->bbox_min.z()) >= kSameBaseM)
-            continue;
-          others.push_back(other.footprint);
-          if (const auto it = seen.find(other.id); it != seen.end() && it->second.motion)
-            others.push_back(learn::MovePolygon(other.footprint, *it->second.motion));
-        }
-        // Its one mark, too few for a motion of its own, tells the outline's
-        // fits apart (random-115: a pinned box under a tall cylinder turned
-        // 88 degrees; its one mark showed it, its outline fitted 3 degrees).
-        // (Two marks that gave no motion did not move as one rigid body: one
-        // of them is wrong, and nothing tells which.)
-        std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> marks;
-        if (const auto it = seen.find(id); it != seen.end() && !it->second.motion &&
-                                           it->second.before.size() == 1 && n->markers.size() == 1)
-          marks.emplace_back(it->second.before[0], it->second.after[0]);
-        std::vector<track::OutlineView> views{{&*top_before, &*top_after.value}};
+      return top_after_image ? &*top_after_image : nullptr;
+    };
+    // From the side again only for a fit that uses it: where the camera
+    // followed the marks after all, no outline is fitted, and the move and
+    // the image are saved.
+    std::optional<RangeImage> side_after;
+    bool side_after_tried = false;
+    auto side_after_image = [&]() -> const RangeImage* {
+      if (!side_after_tried && side_before) {
+        side_after_tried = true;
+        if (d.manipulator.MoveSensorTo(*side_view).ok())
+          if (auto img = d.range_sensor.Capture(*side_view); img.ok()) {
+            side_after = *img.value;
+            range_images.push_back("side after");
+          }
+      }
+      return side_after ? &*side_after : nullptr;
+    };
+    // A body's motion by its outline: from the top images before and after
+    // the push (and the side view's, for `side_body`), or, where none was
+    // taken before, by its footprint in the image after.
+    auto by_outline = [&](const std::string& id, const std::vector<Motion2>& starts = {}) {
+      const model::Node* n = m.FindNode(id);
+      const RangeImage* top_after = take_top_after();
+      if (!top_after) {
+        outline_error[id] = "no top range image after the push (" + top_after_error + ")";
+        return;
+      }
+      // Its neighbours on the same base, whose sides stand in its height
+      // band, where they were and, where the push moved them, where they
+      // went (a view from the side sees the sides of a flush neighbour it
+      // shoved along).
+      std::vector<Polygon2> others;
+      for (const auto& other : m.nodes) {
+        if (other.kind != model::NodeKind::kObject || other.id == id ||
+            std::abs(other.bbox_min.z() - n->bbox_min.z()) >= kSameBaseM)
+          continue;
+        others.push_back(other.footprint);
+        if (const auto it = seen.find(other.id); it != seen.end() && it->second.motion)
+          others.push_back(learn::MovePolygon(other.footprint, *it->second.motion));
+      }
+      // Its one mark, too few for a motion of its own, tells the outline's
+      // fits apart (random-115: a pinned box under a tall cylinder turned
+      // 88 degrees; its one mark showed it, its outline fitted 3 degrees).
+      // (Two marks that gave no motion did not move as one rigid body: one
+      // of them is wrong, and nothing tells which.)
+      std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> marks;
+      if (const auto it = seen.find(id); it != seen.end() && !it->second.motion &&
+                                         it->second.before.size() == 1 && n->markers.size() == 1)
+        marks.emplace_back(it->second.before[0], it->second.after[0]);
+      Result<track::OutlineMotion> t = Result<track::OutlineMotion>::Fail("");
+      if (top_before) {
+        std::vector<track::OutlineView> views{{&*top_before, top_after}};
         if (id == side_body)
           if (const RangeImage* side = side_after_image()) views.push_back({&*side_before, side});
-        auto t = track::TrackOutline(views, n->footprint, n->bbox_min.z(), n->top_height,
-                                     learn::IsRound(n->footprint), kOutline, others, marks, starts);
-        if (!t.ok()) {
-          outline_error[id] = t.error;
-          return;
-        }
-        if (t.value->side_points > 0)
-          mark_notes.push_back(id + Fmt("'s outline was fitted from the top and from the side (%d "
-                                        "of its %d points)",
-                                        t.value->side_points, t.value->points));
-        if (t.value->mark_miss_m && *t.value->mark_miss_m > kOutline.mark_agree_m)
-          lone_mark_missed[id] = marks.front();
-        // Four points about the centroid stand in for marks.
-        Seen s;
-        const Eigen::Vector2d c = n->centroid.head<2>();
-        for (const Eigen::Vector2d& off : {Eigen::Vector2d(0.015, 0), Eigen::Vector2d(-0.015, 0),
-                                           Eigen::Vector2d(0, 0.015), Eigen::Vector2d(0, -0.015)}) {
-          s.before.push_back(c + off);
-          s.after.push_back(motion::Apply(t.value->motion, c + off));
-        }
-        s.motion = t.value->motion;
-        seen[id] = s;
-        outline_sigma[id] = t.value->sigma_m;
-        if (!t.value->angle_known) outline_turn_unknown.insert(id);
-      };
-      // A round outline shows where the centre went, not the turn: two or
-      // more of its marks in the frame after the push give that, where the
-      // tracker lost them on the way (random-27 at 3x: a carrier's three
-      // marks, hidden under its child when the push began, all three in
-      // view at its end).
-      auto turn_by_marks = [&](const std::string& id) {
-        const model::Node* n = m.FindNode(id);
-        const auto it = seen.find(id);
-        if (!n || n->markers.empty() || !outline_turn_unknown.count(id) || it == seen.end() ||
-            !it->second.motion)
-          return;
-        const auto body = std::find_if(bodies.begin(), bodies.end(),
-                                       [&](const track::Body& b) { return b.id == id; });
-        if (body == bodies.end()) return;
-        const CameraFrame& last = frames.back();
-        const std::vector<Eigen::Vector2d> taken = others_marks_px(id);
-        const Eigen::Vector2d c = n->centroid.head<2>();
-        const Eigen::Vector2d c_after = motion::Apply(*it->second.motion, c);
-        const double tolerance = std::max(kTurnByMarksM, 3 * outline_sigma[id]);
-        const auto turn = track::TurnAboutKnownCentre(last, *body, c, c_after, taken, tolerance,
-                                                      kTurnByMarksMaxRad, o.track);
-        // Two marks or more: their own rigid fit, as good as tracked marks
-        // (one mark's turn would carry the outline's error in its place).
-        if (!turn || turn->marks < 2) return;
-        auto f = motion::FitClosedForm(turn->before, turn->after);
-        if (!f.ok() || (motion::Apply(f.value->motion, c) - c_after).norm() > tolerance) return;
-        const Motion2 mo = f.value->motion;
-        Seen& s = it->second;
-        s.before = turn->before;
-        s.after = turn->after;
-        s.motion = mo;
-        s.covariance = f.value->covariance;
-        outline_turn_unknown.erase(id);
-        outline_sigma.erase(id);
-        mark_notes.push_back(id + Fmt(" turned %.1f degrees about its outline's centre, by %d of "
-                                      "its marks",
-                                      mo.theta * 180 / M_PI, turn->marks));
-      };
+        t = track::TrackOutline(views, n->footprint, n->bbox_min.z(), n->top_height,
+                                learn::IsRound(n->footprint), kOutline, others, marks, starts);
+      } else {
+        t = track::LocateFootprint(*top_after, n->footprint, n->bbox_min.z(), n->top_height,
+                                   learn::IsRound(n->footprint), kOutline, others, marks, starts);
+      }
+      if (!t.ok()) {
+        outline_error[id] = t.error;
+        return;
+      }
+      if (t.value->side_points > 0)
+        mark_notes.push_back(id + Fmt("'s outline was fitted from the top and from the side (%d "
+                                      "of its %d points)",
+                                      t.value->side_points, t.value->points));
+      if (t.value->mark_miss_m && *t.value->mark_miss_m > kOutline.mark_agree_m)
+        lone_mark_missed[id] = marks.front();
+      // Four points about the centroid stand in for marks.
+      Seen s;
+      const Eigen::Vector2d c = n->centroid.head<2>();
+      for (const Eigen::Vector2d& off : {Eigen::Vector2d(0.015, 0), Eigen::Vector2d(-0.015, 0),
+                                         Eigen::Vector2d(0, 0.015), Eigen::Vector2d(0, -0.015)}) {
+        s.before.push_back(c + off);
+        s.after.push_back(motion::Apply(t.value->motion, c + off));
+      }
+      s.motion = t.value->motion;
+      seen[id] = s;
+      outline_sigma[id] = t.value->sigma_m;
+      if (!t.value->angle_known) outline_turn_unknown.insert(id);
+    };
+    // A round outline shows where the centre went, not the turn: two or
+    // more of its marks in the frame after the push give that, where the
+    // tracker lost them on the way (random-27 at 3x: a carrier's three
+    // marks, hidden under its child when the push began, all three in
+    // view at its end).
+    auto turn_by_marks = [&](const std::string& id) {
+      const model::Node* n = m.FindNode(id);
+      const auto it = seen.find(id);
+      if (!n || n->markers.empty() || !outline_turn_unknown.count(id) || it == seen.end() ||
+          !it->second.motion)
+        return;
+      const auto body = std::find_if(bodies.begin(), bodies.end(),
+                                     [&](const track::Body& b) { return b.id == id; });
+      if (body == bodies.end()) return;
+      const CameraFrame& last = frames.back();
+      const std::vector<Eigen::Vector2d> taken = others_marks_px(id);
+      const Eigen::Vector2d c = n->centroid.head<2>();
+      const Eigen::Vector2d c_after = motion::Apply(*it->second.motion, c);
+      const double tolerance = std::max(kTurnByMarksM, 3 * outline_sigma[id]);
+      const auto turn = track::TurnAboutKnownCentre(last, *body, c, c_after, taken, tolerance,
+                                                    kTurnByMarksMaxRad, o.track);
+      // Two marks or more: their own rigid fit, as good as tracked marks
+      // (one mark's turn would carry the outline's error in its place).
+      if (!turn || turn->marks < 2) return;
+      auto f = motion::FitClosedForm(turn->before, turn->after);
+      if (!f.ok() || (motion::Apply(f.value->motion, c) - c_after).norm() > tolerance) return;
+      const Motion2 mo = f.value->motion;
+      Seen& s = it->second;
+      s.before = turn->before;
+      s.after = turn->after;
+      s.motion = mo;
+      s.covariance = f.value->covariance;
+      outline_turn_unknown.erase(id);
+      outline_sigma.erase(id);
+      mark_notes.push_back(id + Fmt(" turned %.1f degrees about its outline's centre, by %d of "
+                                    "its marks",
+                                    mo.theta * 180 / M_PI, turn->marks));
+    };
+    if (top_before) {
+      take_top_after();
       if (target_unmarked) by_outline(target);
       // Its two marks gave no motion: its outline does, if it can.
       if (target_marks_spare_none && !(seen.count(target) && seen[target].motion)) {
@@ -1221,7 +1248,7 @@ struct Exploration::Impl {
       // without a motion: its outline is all there is.)
       if ((parent_unmarked || parent_marks_at_risk) &&
           !(seen.count(parent) && seen[parent].motion)) {
-        if (top_after.ok() && StayedStill(*top_before, *top_after.value, m, parent)) {
+        if (top_after_image && StayedStill(*top_before, *top_after_image, m, parent)) {
           seen[parent].motion = Motion2{};
         } else {
           // (It may have gone with its child, as one fixed on it does: the
@@ -1257,6 +1284,40 @@ struct Exploration::Impl {
                       carrier_went * 1e3, child_went * 1e3);
             }
           }
+        }
+      }
+    }
+    // Marks lost on the way where no image was taken before the push (none
+    // seemed needed): without a motion, the node of the pushed body, or of
+    // its carrier, would stay where it was, where no object is now
+    // (random-703 at 3x: a bounded box lost 2 of its 3 marks under the box
+    // it carries; random-396 at 3x: a rail's marks all went under its fixed
+    // child). Its footprint, fitted in a top range image taken now, says
+    // where it went. (A carrier settled as fixed did not move.)
+    if (!top_before && split_pieces.empty()) {
+      for (const std::string& id : {target, parent}) {
+        const auto it = seen.find(id);
+        if (id == model::kFloorId || !m.FindNode(id) || (it != seen.end() && it->second.motion))
+          continue;
+        if (const auto st_it = state.find(id);
+            id == parent && st_it != state.end() && st_it->second.verdict.settled &&
+            st_it->second.verdict.constraint.type == ConstraintType::kFixed)
+          continue;
+        const std::string marks = it != seen.end() ? it->second.why_no_motion()
+                                  : id == parent   ? "no marks on " + id
+                                                   : Seen{}.why_no_motion();
+        std::vector<Motion2> starts;  // a carrier may have gone with its child
+        if (const auto cs = seen.find(target);
+            id == parent && cs != seen.end() && cs->second.motion)
+          starts.push_back(*cs->second.motion);
+        by_outline(id, starts);
+        if (outline_error.count(id)) {
+          seen[id].error =
+              marks + "; its footprint in the top range image after the push: " + outline_error[id];
+          outline_error.erase(id);
+        } else {
+          mark_notes.push_back(id + ": " + marks +
+                               ": found by its footprint in the top range image after the push");
         }
       }
     }
@@ -1376,12 +1437,12 @@ struct Exploration::Impl {
           for (std::size_t k = 0; k < ps->before.size(); ++k)
             sq += (ps->after[k] - ps->before[k] - along).squaredNorm();
           const double spread = std::sqrt(sq / ps->before.size());
-          const bool by_outline = outline_turn_unknown.count(par) > 0;
-          if (by_outline || spread <= kRailCarrierSpreadM) {
+          const bool outline_only = outline_turn_unknown.count(par) > 0;
+          if (outline_only || spread <= kRailCarrierSpreadM) {
             par_motion->theta = 0;
             par_motion->t = along;
             carrier_turn_assumed = false;
-            if (!by_outline) carrier_rail_sigma = spread;
+            if (!outline_only) carrier_rail_sigma = spread;
           }
         }
       }

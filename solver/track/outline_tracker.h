@@ -42,12 +42,31 @@ struct OutlineOptions {
   /// A view from the side whose image after the push shows fewer outline
   /// points than this share of those before is left out.
   double side_kept_share = 0.5;
+  /// Iterations of each ICP fit.
+  int icp_iterations = 30;
+  /// LocateFootprint's ICP iterations: its footprint's points slide slowly
+  /// along the image's edges (in 30 a fit can stop 2.5 degrees short).
+  int footprint_icp_iterations = 100;
+  /// LocateFootprint: the footprint's edges are sampled this far apart.
+  double footprint_step_m = 0.001;
+  /// LocateFootprint: a worse fit is not this body. Looser than `max_rms_m`:
+  /// the carved footprint is not the true outline (a voxel is 2.3 mm).
+  double footprint_max_rms_m = 0.0025;
+  /// LocateFootprint: a fit that explains fewer of the footprint's points
+  /// (within 3 mm) is not where the body is (a block under a disk that hides
+  /// it from the top matched 50 of 170, 23 mm off; one with a child on its
+  /// top 340 of 342).
+  double footprint_min_share = 0.5;
+  /// LocateFootprint: the error of the carved footprint's place, added to
+  /// the fit's own.
+  double footprint_sigma_m = 0.001;
 };
 
 struct OutlineMotion {
   model::Motion2 motion;
   double rms_m = 0;         ///< point-to-point residual of the fit
   int points = 0;           ///< outline pixels of the body before the push
+  int inliers = 0;          ///< of `points`, those within 3 mm of the outline after it
   double sigma_m = 0;       ///< standard deviation of a point moved by `motion`
   bool angle_known = true;  ///< false for a round outline: its turn cannot be seen
   int side_points = 0;      ///< of `points`, those from views from the side
@@ -104,6 +123,19 @@ Result<OutlineMotion> TrackOutline(
     const std::vector<OutlineView>& views, const Polygon2& footprint, double base_height_m,
     double top_height_m, bool round, const OutlineOptions& options = {},
     const std::vector<Polygon2>& neighbours = {},
+    const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& marks = {},
+    const std::vector<model::Motion2>& starts = {});
+
+/// Where the body with footprint `footprint` (as the model has it, before
+/// the push) is in `after`, a range image from the top taken after the push,
+/// when none was taken before it: the footprint's edges are fitted to the
+/// outline in the image as TrackOutline fits one image's outline to the
+/// other's. Coarser than that, since the carved footprint is not the outline
+/// the sensor sees: its error (`footprint_sigma_m`) is in `sigma_m`.
+/// Arguments as for TrackOutline.
+Result<OutlineMotion> LocateFootprint(
+    const RangeImage& after, const Polygon2& footprint, double base_height_m, double top_height_m,
+    bool round, const OutlineOptions& options = {}, const std::vector<Polygon2>& neighbours = {},
     const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& marks = {},
     const std::vector<model::Motion2>& starts = {});
 

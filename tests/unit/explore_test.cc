@@ -483,6 +483,23 @@ TEST(ExploreTest, APinnedBoxWhoseScannedCentroidMissedItsPinIsAnAxis) {
   EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
 }
 
+TEST(ExploreTest, ABoxThatLostItsMarksOnTheWayIsFoundByItsFootprintAfterThePush) {
+  // random-703 at 3x noise: a bounded box with three marks carries a free
+  // one. Pushed back through its centroid, it went 35 mm to its bound, and
+  // two of its marks went under its child on the way. No top image had been
+  // taken before that push (three marks seemed enough), so nothing gave its
+  // motion, and its node stayed 25 mm from where it was: it matched no true
+  // object, and its child none either. Its footprint, fitted in a top range
+  // image taken after the push, moves it there.
+  const scene::Scene s =
+      TestData("random-703-bounded-box-lost-its-marks-under-its-child-3x-noise.json");
+  const Explored e = Explore(s);
+  EXPECT_TRUE(SomePushSays(e, "found by its footprint in the top range image after the push"));
+  ExpectArcRight(e, "obj0");
+  ExpectArcRight(e, "obj1");
+  EXPECT_EQ(e.score.ConfidentlyWrong(), 0);
+}
+
 TEST(ExploreTest, ACarrierWhoseMarksWereLostIsFollowedByItsOutlineOnTheRetry) {
   // random-72: a bounded box on a carrier whose marks the first push never
   // saw (its child hid them), though they lay clear of the child's

@@ -94,20 +94,32 @@ scene::Scene CoveredBox(const scene::Pose2& p, std::int64_t seed) {
   return s;
 }
 
+// A box of random size moved at random, by up to 40 mm and 0.6 rad: the
+// scene before (`a`) and after (`b`) the move.
+struct MovedBox {
+  scene::Pose2 from, to;
+  scene::Scene a, b;
+};
+MovedBox RandomMovedBox(std::mt19937_64* rng, int trial) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double sx = 0.05 + 0.05 * std::abs(u(*rng)), sy = 0.03 + 0.04 * std::abs(u(*rng));
+  MovedBox m;
+  m.from = {0.1 * u(*rng), 0.1 * u(*rng), M_PI * u(*rng)};
+  m.to = {m.from.x + 0.04 * u(*rng), m.from.y + 0.04 * u(*rng), m.from.yaw + 0.6 * u(*rng)};
+  m.a = OneBox(sx, sy, 0.04, m.from, trial + 1);
+  m.b = OneBox(sx, sy, 0.04, m.to, trial + 100);
+  return m;
+}
+
 TEST(OutlineTest, ARandomlyMovedBoxIsFoundWhereItWent) {
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-1, 1);
   double worst = 0, sum2 = 0;
   for (int trial = 0; trial < 60; ++trial) {
-    const double sx = 0.05 + 0.05 * std::abs(u(rng)), sy = 0.03 + 0.04 * std::abs(u(rng));
-    const scene::Pose2 from{0.1 * u(rng), 0.1 * u(rng), M_PI * u(rng)};
-    const scene::Pose2 to{from.x + 0.04 * u(rng), from.y + 0.04 * u(rng), from.yaw + 0.6 * u(rng)};
-    const scene::Scene a = OneBox(sx, sy, 0.04, from, trial + 1);
-    const scene::Scene b = OneBox(sx, sy, 0.04, to, trial + 100);
-    const Polygon2 fp = BoxFootprint(a.objects[0]);
-    auto m = TrackOutline(TopImage(a), TopImage(b), fp, 0.0, 0.04, /*round=*/false);
+    const MovedBox mb = RandomMovedBox(&rng, trial);
+    const Polygon2 fp = BoxFootprint(mb.a.objects[0]);
+    auto m = TrackOutline(TopImage(mb.a), TopImage(mb.b), fp, 0.0, 0.04, /*round=*/false);
     ASSERT_TRUE(m.ok()) << "trial " << trial << ": " << m.error;
-    const double e = CornerError(fp, m.value->motion, from, to);
+    const double e = CornerError(fp, m.value->motion, mb.from, mb.to);
     worst = std::max(worst, e);
     sum2 += e * e;
     EXPECT_LT(e, kPointToleranceM) << "trial " << trial;
@@ -116,6 +128,69 @@ TEST(OutlineTest, ARandomlyMovedBoxIsFoundWhereItWent) {
   }
   std::printf("outline_corner_error_mm_rms=%.3f max=%.3f\n", std::sqrt(sum2 / 60) * 1e3,
               worst * 1e3);
+}
+
+// A box's footprint grown by `by_m` on every side, as a carving may leave it
+// (the voxels next to the outline are kept where no ray showed them empty).
+Polygon2 GrownFootprint(scene::SceneObject o, double by_m) {
+  o.shape.box_size.x() += 2 * by_m;
+  o.shape.box_size.y() += 2 * by_m;
+  return BoxFootprint(o);
+}
+
+TEST(OutlineTest, AMovedBoxIsLocatedByItsFootprintInOneImageTakenAfter) {
+  // No image before the push: the footprint the model has is fitted to the
+  // outline of the image after it. Exactly, and grown by 1.5 mm as a
+  // carving may leave it, which the fit's sigma must then allow for (the
+  // grown footprint slides towards the sides the sensor sees: up to 2.5 mm).
+  std::mt19937_64 rng(23);
+  double worst = 0, worst_grown = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const MovedBox mb = RandomMovedBox(&rng, trial);
+    const Polygon2 fp = BoxFootprint(mb.a.objects[0]);
+    const RangeImage after = TopImage(mb.b);
+    auto m = LocateFootprint(after, fp, 0.0, 0.04, /*round=*/false);
+    ASSERT_TRUE(m.ok()) << "trial " << trial << ": " << m.error;
+    const double e = CornerError(fp, m.value->motion, mb.from, mb.to);
+    worst = std::max(worst, e);
+    EXPECT_LT(e, kPointToleranceM) << "trial " << trial;
+    EXPECT_GE(m.value->sigma_m, 1e-3);
+    auto g = LocateFootprint(after, GrownFootprint(mb.a.objects[0], 0.0015), 0.0, 0.04, false);
+    ASSERT_TRUE(g.ok()) << "trial " << trial << " (grown): " << g.error;
+    const double eg = CornerError(fp, g.value->motion, mb.from, mb.to);
+    worst_grown = std::max(worst_grown, eg);
+    EXPECT_LT(eg, 2 * kPointToleranceM) << "trial " << trial << " (grown)";
+    EXPECT_LT(eg, 3 * g.value->sigma_m) << "trial " << trial << " (grown)";
+  }
+  std::printf("footprint_corner_error_mm_max=%.3f grown_by_1.5mm=%.3f\n", worst * 1e3,
+              worst_grown * 1e3);
+}
+
+TEST(OutlineTest, AFootprintIsLocatedUnderAChildAndNotWhereNothingFitsIt) {
+  // The carrier of the test below, its top partly covered by a block on it,
+  // pushed by 25 mm and turned by 0.3 rad; and a block under a disk that
+  // hides it from the top, which must fail rather than fit anything.
+  const scene::Pose2 from{-0.05, 0.03, 0.2}, to{-0.03, 0.045, 0.5};
+  scene::Scene b = OneBox(0.10, 0.07, 0.03, to, 2);
+  scene::SceneObject top;
+  top.id = "top";
+  top.on = "box";
+  top.shape = scene::Shape::Box(0.06, 0.05, 0.03);
+  top.pose = {to.x + 0.005, to.y, to.yaw + 0.4};
+  top.mass = 0.1;
+  b.objects.push_back(top);
+  const Polygon2 fp = BoxFootprint(OneBox(0.10, 0.07, 0.03, from, 1).objects[0]);
+  auto m = LocateFootprint(TopImage(b), fp, 0.0, 0.03, false);
+  ASSERT_TRUE(m.ok()) << m.error;
+  EXPECT_LT(CornerError(fp, m.value->motion, from, to), kPointToleranceM);
+
+  const scene::Pose2 cfrom{-0.15, -0.15, -1.2}, cto{-0.13, -0.16, -0.9};
+  const Polygon2 cfp = BoxFootprint(CoveredBox(cfrom, 4).objects[0]);
+  // (Without the share of the footprint it must explain, it fits 50 of its
+  // 170 points 23 mm off.)
+  auto covered = LocateFootprint(TopImage(CoveredBox(cto, 5)), cfp, 0.0, 0.045, false);
+  ASSERT_FALSE(covered.ok());
+  EXPECT_NE(covered.error.find("footprint"), std::string::npos) << covered.error;
 }
 
 TEST(OutlineTest, ABoxThatStayedStillHasNoMotionAndACoveredTopStillShowsItsOutline) {
