@@ -586,6 +586,19 @@ Verdict SettleSeen(const Classified& c, const std::vector<const PushObservation*
           last_along = p;
         }
         char buf[200];
+        // Pushed only along one line, it may be a rail across that line
+        // that the finger pressed against its side, giving a little: the
+        // short slides are then that give, not the rail's direction
+        // (random-194, 390 and 1709 at 3x: rails pushed three times within 20
+        // degrees of one line, each fixed at 0.80; of those pushed across too,
+        // 3 of 4 were fixed).
+        if (both_ways && MaxDirectionSpread(u) < o.min_direction_change_rad) {
+          std::snprintf(buf, sizeof buf,
+                        "slid at most %.1f mm without turning, both ways along one line: held, "
+                        "or a rail across it; needs a push in another direction",
+                        longest * 1e3);
+          return unsettled(NextPush::kOtherDirection, buf);
+        }
         if (both_ways) {
           k.type = ConstraintType::kFixed;
           k.direction = model::Constraint{}.direction;

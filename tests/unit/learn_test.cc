@@ -795,8 +795,8 @@ TEST(ClassifyTest, ABodyStoppedBothWaysWithinAFewMillimetresIsHeldWhereItStands)
   EXPECT_NE(one_way.constraint.reason->find("moved at most"), std::string::npos)
       << *one_way.constraint.reason;
   // Both ways within 1 mm, turning: held where it stands, on an axis, no
-  // surer than the cap. (Without a turn it slid along one line, which the
-  // rail rule already takes as held: fixed.)
+  // surer than the cap. (Without a turn it slid along one line, for which
+  // the rail rule has its own say, below.)
   const auto turned = both_ways(0.001, 0.05);
   EXPECT_EQ(turned.constraint.type, ConstraintType::kAxis);
   EXPECT_TRUE(turned.settled);
@@ -804,7 +804,30 @@ TEST(ClassifyTest, ABodyStoppedBothWaysWithinAFewMillimetresIsHeldWhereItStands)
   ASSERT_TRUE(turned.constraint.reason);
   EXPECT_NE(turned.constraint.reason->find("no bound is that near"), std::string::npos)
       << *turned.constraint.reason;
-  EXPECT_EQ(both_ways(0.001, 0.0).constraint.type, ConstraintType::kFixed);
+  // Without a turn, along one line both ways: a rail across that line,
+  // pressed at its side, gives as much (random-1709 at 3x: a rail pushed
+  // three times along one line was fixed at 0.80). Another direction next;
+  // held across it too, it is fixed.
+  const auto straight = both_ways(0.001, 0.0);
+  EXPECT_FALSE(straight.settled);
+  EXPECT_EQ(straight.next, NextPush::kOtherDirection);
+  ASSERT_TRUE(straight.constraint.reason);
+  EXPECT_NE(straight.constraint.reason->find("or a rail across it"), std::string::npos)
+      << *straight.constraint.reason;
+  {
+    const PushObservation out = push(c, 0.001, 0.0);
+    const PushObservation back = push(c + Eigen::Vector2d(0.001, 0), -0.002, 0.0);
+    PushObservation across = Observe(AboutPoint(0.0, c + Eigen::Vector2d(-0.001, 0), {0, 0.001}),
+                                     {0, 1.0}, &rng, c + Eigen::Vector2d(-0.001, 0));
+    across.through_centroid = true;
+    across.blocked = true;
+    across.end_speed_ratio = 0;
+    across.finger_travel_m = 0.001;
+    const auto held =
+        ClassifyByModelSelection({out, back, across}, Box(c + Eigen::Vector2d(-0.001, 0)), o);
+    EXPECT_EQ(held.constraint.type, ConstraintType::kFixed);
+    EXPECT_TRUE(held.settled);
+  }
   // Both ways 8 mm out: bounded, and sure of it.
   const auto wide = both_ways(0.008, 0.05);
   EXPECT_EQ(wide.constraint.type, ConstraintType::kBounded);
