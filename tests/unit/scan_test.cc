@@ -444,6 +444,17 @@ TEST(ScanTest, AChildFlushWithItsCarrierHereAndThereStandsOnIt) {
   ExpectEveryObjectFoundAndPlaced(*on_box, as_wide, 0.004);
 }
 
+TEST(ScanTest, AChildIsJudgedFlushWithItsCarrierBelowTheCarriersRaggedTop) {
+  // A box on a cylinder it nearly covers (random-466: 48 x 35 mm on 60 mm
+  // across) or overhangs (random-719: 51 x 50 mm on 60 mm). Judged against
+  // the cylinder's top slice, which the carving leaves ragged and shrunk,
+  // the box's first slice looked flush with it, and the box stood beside
+  // the cylinder on the floor: one object unmatched, the adjacency wrong.
+  // Three slices down the cylinder has its outline.
+  ExpectDataSceneFoundAndPlaced("random-466-box-on-a-cylinder-its-corners-reach.json");
+  ExpectDataSceneFoundAndPlaced("random-719-box-overhanging-a-narrower-cylinder.json");
+}
+
 TEST(ScanTest, AllInvalidRangeImagesFailWithAReason) {
   scene::Scene s = scene::DefaultScene();
   s.devices.range_sensor.dropout = 1.0;
