@@ -1157,17 +1157,18 @@ struct Exploration::Impl {
       if (const auto it = seen.find(id); it != seen.end() && !it->second.motion &&
                                          it->second.before.size() == 1 && n->markers.size() == 1)
         marks.emplace_back(it->second.before[0], it->second.after[0]);
-      Result<track::OutlineMotion> t = Result<track::OutlineMotion>::Fail("");
-      if (top_before) {
+      const bool round = learn::IsRound(n->footprint);
+      auto fit = [&] {
+        if (!top_before)
+          return track::LocateFootprint(*top_after, n->footprint, n->bbox_min.z(), n->top_height,
+                                        round, kOutline, others, marks, starts);
         std::vector<track::OutlineView> views{{&*top_before, top_after}};
         if (id == side_body)
           if (const RangeImage* side = side_after_image()) views.push_back({&*side_before, side});
-        t = track::TrackOutline(views, n->footprint, n->bbox_min.z(), n->top_height,
-                                learn::IsRound(n->footprint), kOutline, others, marks, starts);
-      } else {
-        t = track::LocateFootprint(*top_after, n->footprint, n->bbox_min.z(), n->top_height,
-                                   learn::IsRound(n->footprint), kOutline, others, marks, starts);
-      }
+        return track::TrackOutline(views, n->footprint, n->bbox_min.z(), n->top_height, round,
+                                   kOutline, others, marks, starts);
+      };
+      const auto t = fit();
       if (!t.ok()) {
         outline_error[id] = t.error;
         return;

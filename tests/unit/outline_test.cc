@@ -166,6 +166,20 @@ TEST(OutlineTest, AMovedBoxIsLocatedByItsFootprintInOneImageTakenAfter) {
               worst_grown * 1e3);
 }
 
+TEST(OutlineTest, LocatingAFootprintRefusesASideViewAndNoFootprintWithAReason) {
+  const scene::Pose2 at{0.02, -0.03, 0.4};
+  const scene::Scene s = OneBox(0.06, 0.04, 0.04, at, 7);
+  const RangeImage top = TopImage(s);
+  auto none = LocateFootprint(top, {}, 0.0, 0.04, false);
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.error.find("no footprint"), std::string::npos) << none.error;
+  RangeImage side = top;
+  side.world_T_sensor = Eigen::Isometry3d::Identity();  // looking up: not from the top
+  auto from_side = LocateFootprint(side, BoxFootprint(s.objects[0]), 0.0, 0.04, false);
+  ASSERT_FALSE(from_side.ok());
+  EXPECT_NE(from_side.error.find("from the top"), std::string::npos) << from_side.error;
+}
+
 TEST(OutlineTest, AFootprintIsLocatedUnderAChildAndNotWhereNothingFitsIt) {
   // The carrier of the test below, its top partly covered by a block on it,
   // pushed by 25 mm and turned by 0.3 rad; and a block under a disk that
